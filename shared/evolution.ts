@@ -5,7 +5,7 @@
  * and parameters, never on worker count or timing.
  */
 import { z } from 'zod';
-import type { Genome } from './genome.ts';
+import { type Genome, type LimbType, LIMB_TYPES } from './genome.ts';
 import { type EvaluationParams, DEFAULT_FITNESS_PARAMS, DEFAULT_SIM_PARAMS, fitnessParamsSchema, simParamsSchema } from './params.ts';
 import { Rng } from './rng.ts';
 import type { KernelMath } from './kernel.ts';
@@ -16,6 +16,10 @@ import { develop } from './develop.ts';
 import { checkQuality } from './quality.ts';
 
 const weight = z.number().finite().min(0).max(1000);
+/** A box-side range in metres, within what the quality checks accept. */
+const sideRange = z
+  .tuple([z.number().finite().min(0.01).max(3), z.number().finite().min(0.01).max(3)])
+  .refine(([lo, hi]) => lo <= hi, { message: 'the smallest side must not exceed the largest' });
 
 export const evolutionParamsSchema = z
   .object({
@@ -45,6 +49,10 @@ export const evolutionParamsSchema = z
         weightStep: z.number().min(0).max(10),
         geneCountRate: z.number().min(0).max(1),
         lightScale: z.number().min(0).max(1),
+        sizeLimits: z
+          .object(Object.fromEntries(LIMB_TYPES.map((t) => [t, sideRange])) as Record<LimbType, typeof sideRange>)
+          .strict()
+          .optional(),
       })
       .strict(),
     /** A child that fails the quality checks is bred again from the same parents this many times, then from new parents [code: 10]. */

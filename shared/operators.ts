@@ -10,6 +10,7 @@ import {
   type Connection,
   type Gene,
   type Genome,
+  type LimbType,
   type Neuron,
   JOINT_LIMIT,
   MAX_HIDDEN_NEURONS,
@@ -36,6 +37,30 @@ export interface MutationParams {
   readonly geneCountRate: number;
   /** The light mutation of every child: one field, this fraction of the steps above. */
   readonly lightScale: number;
+  /**
+   * Per-type bounds (m) on every box side under mutation: the paper's genes stay
+   * "within predefined limits". Absent (runs stored before it existed): 0.01..3 m
+   * for every type, which let evolution grow 12 m stilt towers that win by toppling.
+   */
+  readonly sizeLimits?: Readonly<Record<LimbType, readonly [number, number]>>;
+}
+
+/** Legacy bounds, kept so that runs stored without `sizeLimits` resume identically. */
+const LEGACY_SIZE_LIMITS: Readonly<Record<LimbType, readonly [number, number]>> = Object.freeze({
+  HEAD: [0.01, 3],
+  TORSO: [0.01, 3],
+  LIMB: [0.01, 3],
+});
+
+/**
+ * The same limits as random initialisation ([choice], MODEL.md §2 is silent): the
+ * smallest side a random gene of the type can have up to the largest (its
+ * elongated axis), so evolution reshapes limbs but cannot grow them past the
+ * "hypothetically ideal phenotype" the priors describe.
+ */
+export function sizeLimitsFromPriors(p: GenomePriors): Record<LimbType, [number, number]> {
+  const lim = (t: LimbType, stretch: number): [number, number] => [p.sides[t][0], q4(p.sides[t][1] * stretch)];
+  return { HEAD: lim('HEAD', 1), TORSO: lim('TORSO', p.elongation), LIMB: lim('LIMB', p.elongation) };
 }
 
 export const DEFAULT_MUTATION: MutationParams = Object.freeze({
@@ -46,6 +71,7 @@ export const DEFAULT_MUTATION: MutationParams = Object.freeze({
   weightStep: 0.5,
   geneCountRate: 0.1,
   lightScale: 0.25,
+  sizeLimits: sizeLimitsFromPriors(DEFAULT_PRIORS),
 });
 
 export interface Offspring {
@@ -129,7 +155,10 @@ function perturbConnections(list: readonly Connection[], rng: Rng, p: MutationPa
 function mutateGene(src: Gene, index: number, rng: Rng, p: MutationParams, s: number, priors: GenomePriors): Gene {
   const g = cloneGene(src) as unknown as MGene;
   const f = () => rng.chance(p.fieldRate);
-  if (f()) g.size = g.size.map((x) => q4(clamp(x * (1 + bell(rng) * p.sizeStep * s), 0.01, 3))) as MGene['size'];
+  if (f()) {
+    const [lo, hi] = (p.sizeLimits ?? LEGACY_SIZE_LIMITS)[g.type];
+    g.size = g.size.map((x) => q4(clamp(x * (1 + bell(rng) * p.sizeStep * s), lo, hi))) as MGene['size'];
+  }
   if (f()) g.attach = [q4(wrapAngle(g.attach[0] + bell(rng) * p.angleStep * s)), q4(clamp(g.attach[1] + bell(rng) * p.angleStep * s, -Math.PI / 2, Math.PI / 2))];
   if (f()) g.joint.axis = q4(wrapAngle(g.joint.axis + bell(rng) * p.angleStep * s));
   if (f()) {

@@ -5,7 +5,7 @@ import { genomeSchema, type Genome } from '../shared/genome.ts';
 import { Rng } from '../shared/rng.ts';
 import { develop } from '../shared/develop.ts';
 import { checkQuality } from '../shared/quality.ts';
-import { breed, presetParams } from '../shared/evolution.ts';
+import { breed, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
 import { Sampler } from '../shared/selection.ts';
 import type { Kernel } from '../shared/kernel.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
@@ -74,6 +74,52 @@ describe('operators', () => {
       }
       expect(viable, op).toBeGreaterThan(5);
     }
+  });
+});
+
+describe('size limits under mutation', () => {
+  // 200 rounds of strong mutation: sides drift as far as the bounds let them.
+  function drift(params: typeof DEFAULT_MUTATION): Genome {
+    let g = pool[4];
+    const strong = { ...params, geneRate: 1, fieldRate: 1, sizeStep: 1, geneCountRate: 0 };
+    for (let i = 0; i < 200; i++) g = mutate(g, Rng.from(11, i), strong);
+    return g;
+  }
+
+  it('keeps every side within the per-type limits of random initialisation', () => {
+    const lim = DEFAULT_MUTATION.sizeLimits!;
+    // the limits are those of the priors: limb sides 0.03..0.08 m, stretched ×6 on one axis
+    expect(lim.LIMB).toEqual([0.03, 0.48]);
+    expect(lim.TORSO).toEqual([0.06, 0.72]);
+    expect(lim.HEAD).toEqual([0.1, 0.2]);
+    const g = drift(DEFAULT_MUTATION);
+    let reachedTop = false;
+    for (const gene of g.genes) {
+      const [lo, hi] = lim[gene.type];
+      for (const side of gene.size) {
+        expect(side).toBeGreaterThanOrEqual(lo);
+        expect(side).toBeLessThanOrEqual(hi);
+        if (side === hi) reachedTop = true;
+      }
+    }
+    expect(reachedTop).toBe(true); // the drift is strong enough to hit a bound, so the clamp is what held it
+  });
+
+  it('runs stored without sizeLimits keep the legacy 0.01..3 m bounds (they resume identically)', () => {
+    const { sizeLimits: _, ...legacy } = DEFAULT_MUTATION;
+    const g = drift(legacy);
+    const lim = DEFAULT_MUTATION.sizeLimits!;
+    const outside = g.genes.flatMap((x) => x.size.filter((s) => s < lim[x.type][0] || s > lim[x.type][1]));
+    expect(outside.length).toBeGreaterThan(0);
+    for (const s of outside) expect(s >= 0.01 && s <= 3).toBe(true);
+  });
+
+  it('rejects a range whose smallest side exceeds its largest', () => {
+    const p = presetParams('quick');
+    const bad = { ...p, mutation: { ...p.mutation, sizeLimits: { ...p.mutation.sizeLimits!, LIMB: [0.5, 0.1] } } };
+    const r = evolutionParamsSchema.safeParse(bad);
+    expect(r.success).toBe(false);
+    expect(r.error!.issues[0].path.join('.')).toBe('mutation.sizeLimits.LIMB');
   });
 });
 
