@@ -80,6 +80,14 @@ export interface PedigreeRow extends GenealogyRow {
   index: number;
 }
 
+/** The screening table's row: running aggregates, m2 being Welford's sum of squared deviations. */
+export interface ScreeningAggregate {
+  tries: number;
+  flagged: number;
+  mean: number;
+  m2: number;
+}
+
 export interface CreatureQuery {
   generation?: number;
   minFitness?: number;
@@ -160,6 +168,17 @@ const MIGRATIONS: readonly { version: number; sql: string }[] = [
         flagged INTEGER NOT NULL,
         mean    REAL    NOT NULL,
         m2      REAL    NOT NULL
+      );
+    `,
+  },
+  {
+    // archive-wide facts, e.g. which gallery files were imported (server/gallery.ts)
+    version: 2,
+    sql: `
+      CREATE TABLE meta (
+        key        TEXT PRIMARY KEY,
+        value      TEXT NOT NULL,
+        updated_at TEXT NOT NULL
       );
     `,
   },
@@ -287,10 +306,12 @@ export class Archive {
     if (this.db.open) this.db.close();
   }
 
-  createRun(r: { preset: string; seed: number; params: unknown }): RunRecord {
+  /** createdAt (ISO time) defaults to now; an imported run keeps its original one. */
+  createRun(r: { preset: string; seed: number; params: unknown; createdAt?: string }): RunRecord {
     checkInt('seed', r.seed, Number.MIN_SAFE_INTEGER);
     const t = now();
-    const id = Number(this.stmt.insertRun.run(r.preset, r.seed, JSON.stringify(r.params ?? null), t, t).lastInsertRowid);
+    if (r.createdAt !== undefined && Number.isNaN(Date.parse(r.createdAt))) throw new RangeError(`createdAt must be an ISO time, got "${r.createdAt}"`);
+    const id = Number(this.stmt.insertRun.run(r.preset, r.seed, JSON.stringify(r.params ?? null), r.createdAt ?? t, t).lastInsertRowid);
     return this.getRun(id)!;
   }
 
@@ -499,6 +520,40 @@ export class Archive {
     });
   }
 
+  /** The raw screening aggregates (to copy a run exactly), null when the run has no screening row. */
+  screeningAggregate(runId: number): ScreeningAggregate | null {
+    return (this.stmt.getScreening.get(runId) as ScreeningRow | undefined) ?? null;
+  }
+
+  /** Sets the screening aggregates wholesale: for copying a run (a gallery import), not for screening itself. */
+  putScreeningAggregate(runId: number, s: ScreeningAggregate): void {
+    checkInt('tries', s.tries);
+    checkInt('flagged', s.flagged);
+    if (s.flagged > s.tries) throw new RangeError(`flagged (${s.flagged}) must not exceed tries (${s.tries})`);
+    checkFinite('mean', s.mean);
+    checkFinite('m2', s.m2);
+    this.stmt.putScreening.run({ runId, tries: s.tries, flagged: s.flagged, mean: s.mean, m2: s.m2 });
+  }
+
+  /** A value of the meta table (schema version 2), null when the key is not set. */
+  getMeta(key: string): string | null {
+    return (this.stmt.getMeta.get(key) as string | undefined) ?? null;
+  }
+
+  setMeta(key: string, value: string): void {
+    this.stmt.putMeta.run(key, value, now());
+  }
+
+  /** Meta rows whose key starts with prefix, by key. */
+  listMeta(prefix: string): { key: string; value: string; updatedAt: string }[] {
+    // substr rather than LIKE, so that % and _ in the prefix are plain characters
+    return (this.stmt.listMeta.all(prefix.length, prefix) as { key: string; value: string; updated_at: string }[]).map((r) => ({
+      key: r.key,
+      value: r.value,
+      updatedAt: r.updated_at,
+    }));
+  }
+
   /** Screening tries recorded so far (the next try's index). */
   screeningCount(runId: number): number {
     return (this.stmt.getScreening.get(runId) as ScreeningRow | undefined)?.tries ?? 0;
@@ -630,11 +685,17 @@ function prepareStatements(db: Database.Database) {
          screening_sd = excluded.screening_sd, complete = excluded.complete, updated_at = excluded.updated_at`,
     ),
     stats: db.prepare(`SELECT * FROM generations WHERE run_id = ? ORDER BY generation`),
-  getScreening: db.prepare(`SELECT tries, flagged, mean, m2 FROM screening WHERE run_id = ?`),
-  putScreening: db.prepare(
-    `INSERT INTO screening (run_id, tries, flagged, mean, m2) VALUES (@runId, @tries, @flagged, @mean, @m2)
-     ON CONFLICT (run_id) DO UPDATE SET tries = excluded.tries, flagged = excluded.flagged, mean = excluded.mean, m2 = excluded.m2`,
-  ),
+    getScreening: db.prepare(`SELECT tries, flagged, mean, m2 FROM screening WHERE run_id = ?`),
+    putScreening: db.prepare(
+      `INSERT INTO screening (run_id, tries, flagged, mean, m2) VALUES (@runId, @tries, @flagged, @mean, @m2)
+       ON CONFLICT (run_id) DO UPDATE SET tries = excluded.tries, flagged = excluded.flagged, mean = excluded.mean, m2 = excluded.m2`,
+    ),
+    getMeta: db.prepare(`SELECT value FROM meta WHERE key = ?`).pluck(),
+    putMeta: db.prepare(
+      `INSERT INTO meta (key, value, updated_at) VALUES (?, ?, ?)
+       ON CONFLICT (key) DO UPDATE SET value = excluded.value, updated_at = excluded.updated_at`,
+    ),
+    listMeta: db.prepare(`SELECT key, value, updated_at FROM meta WHERE substr(key, 1, ?) = ? ORDER BY key`),
   };
 }
 
