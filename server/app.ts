@@ -15,6 +15,7 @@ import { fileURLToPath } from 'node:url';
 import { z } from 'zod';
 import { Archive, type CreatureRecord, type RunRecord } from './archive.ts';
 import type { Evaluator } from './evaluator.ts';
+import { type FirstStartResult, importGalleryOnFirstStart } from './gallery.ts';
 import { WorkerPool } from './pool.ts';
 import { loadNodeKernel } from './node-engine.ts';
 import { RunError, RunManager, type RunEvent } from './runs.ts';
@@ -57,12 +58,21 @@ export interface ServerOptions {
   maxActiveRuns?: number;
   /** Interval of SSE keep-alive comments (default 15 s). */
   keepAliveMs?: number;
+  /**
+   * A gallery file to import on the archive's first start (server/gallery.ts;
+   * the CLI passes public/gallery.json). Default null: no gallery.
+   */
+  gallery?: string | null;
+  /** Where the server's one-line notices go (default stderr). */
+  log?: (line: string) => void;
 }
 
 export interface UprightServer {
   readonly url: string;
   readonly manager: RunManager;
   readonly archive: Archive;
+  /** What became of the gallery file on this start; null without one. */
+  readonly gallery: FirstStartResult | null;
   close(): Promise<void>;
 }
 
@@ -155,10 +165,13 @@ export async function createServer(o: ServerOptions): Promise<UprightServer> {
   const archive = Archive.open(o.db);
   let evaluator: Evaluator | undefined;
   try {
+    // before anything can list the runs; a bad gallery file is reported, never fatal
+    const gallery = o.gallery ? importGalleryOnFirstStart(archive, o.gallery) : null;
+    if (gallery && gallery.action !== 'already') (o.log ?? ((l) => process.stderr.write(`${l}\n`)))(`upright: ${gallery.message}`);
     const kernel = await loadNodeKernel();
     evaluator = o.evaluator ?? (await WorkerPool.create(o.workers === undefined ? {} : { workers: o.workers }));
     const manager = new RunManager(archive, evaluator, kernel, { maxActive: o.maxActiveRuns ?? 4 });
-    return await listen(o, host, token, needsToken, clientDir, archive, evaluator, manager);
+    return await listen(o, host, token, needsToken, clientDir, archive, evaluator, manager, gallery);
   } catch (e) {
     if (evaluator && !o.evaluator) await evaluator.close();
     archive.close();
@@ -175,6 +188,7 @@ async function listen(
   archive: Archive,
   evaluator: Evaluator,
   manager: RunManager,
+  gallery: FirstStartResult | null,
 ): Promise<UprightServer> {
   const keepAliveMs = o.keepAliveMs ?? SSE_KEEP_ALIVE_MS;
   // Loopback servers answer only to loopback host names, so a web page cannot
@@ -555,6 +569,7 @@ async function listen(
     url,
     manager,
     archive,
+    gallery,
     close() {
       closing ??= (async () => {
         await manager.close();

@@ -2,7 +2,8 @@
  * `./bin/upright <command>`. Each command validates its input and exits
  * non-zero with a message saying what is wrong.
  */
-import { readFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, renameSync, writeFileSync } from 'node:fs';
+import { dirname, relative, resolve } from 'node:path';
 import { availableParallelism } from 'node:os';
 import { parseArgs } from 'node:util';
 import { GenomeError, parseGenome, type Genome } from '../shared/genome.ts';
@@ -37,9 +38,15 @@ commands:
   worker --redis URL [--concurrency N] [--lock-ms MS] [--status]
                                         evaluate queued creatures for --redis coordinators (docs/scale-out.md);
                                         --status prints the queue's workers and job counts
-  serve [--host H] [--port P] [--db PATH] [--workers W] [--no-build]
+  serve [--host H] [--port P] [--db PATH] [--workers W] [--no-build] [--no-gallery]
                                         serve the dashboard and API (default http://127.0.0.1:3000);
-                                        builds the client first when it is missing or stale
+                                        builds the client first when it is missing or stale; imports
+                                        public/gallery.json into an empty archive on its first start
+  gallery --from DB:RUN[:TITLE]... [--description TEXT]... [--top K] [--out FILE]
+                                        write a gallery file (default public/gallery.json): per run its
+                                        parameters, statistics, the best creature of each generation and
+                                        the K (default 5) best of the last, with all their ancestors
+  gallery --import FILE [--db PATH]     add a gallery file's runs to an archive now
   runs [--db PATH] [--json]             list runs
   export RUN_ID [--db PATH] [--format jsonl|alife]
                                         one JSON line per creature, or the ALife phylogeny CSV
@@ -271,12 +278,20 @@ async function cmdExport(args: string[]): Promise<void> {
 async function cmdServe(args: string[]): Promise<void> {
   const { values } = parseArgs({
     args,
-    options: { host: { type: 'string' }, port: { type: 'string' }, db: { type: 'string' }, workers: { type: 'string' }, 'no-build': { type: 'boolean' } },
+    options: {
+      host: { type: 'string' },
+      port: { type: 'string' },
+      db: { type: 'string' },
+      workers: { type: 'string' },
+      'no-build': { type: 'boolean' },
+      'no-gallery': { type: 'boolean' },
+    },
     strict: true,
   });
   const port = intOption(values.port, 'port', 3000, 0, 65535);
   const workers = values.workers === undefined ? undefined : intOption(values.workers, 'workers', undefined, 1, 256);
   const { createServer, DEFAULT_CLIENT_DIR } = await import('./app.ts');
+  const { DEFAULT_GALLERY } = await import('./gallery.ts');
   const { ensureClientBuilt } = await import('./build-client.ts');
   if (!values['no-build']) {
     try {
@@ -288,7 +303,13 @@ async function cmdServe(args: string[]): Promise<void> {
   }
   let server;
   try {
-    server = await createServer({ db: values.db ?? DEFAULT_DB, host: values.host ?? '127.0.0.1', port, workers });
+    server = await createServer({
+      db: values.db ?? DEFAULT_DB,
+      host: values.host ?? '127.0.0.1',
+      port,
+      workers,
+      gallery: values['no-gallery'] ? null : DEFAULT_GALLERY,
+    });
   } catch (e) {
     throw new UsageError((e as Error).message);
   }
@@ -321,6 +342,116 @@ async function cmdReport(args: string[]): Promise<void> {
   } finally {
     archive.close();
   }
+}
+
+/** `--from DB:RUN[:TITLE]`: the archive path runs up to the first `:RUN` (digits) that ends the spec or precedes the title. */
+function parseFromSpec(spec: string): { db: string; runId: number; title?: string } {
+  const m = /^(.+?):(\d{1,15})(?::(.*))?$/s.exec(spec);
+  if (!m) throw new UsageError(`--from must be DB:RUN or DB:RUN:TITLE (e.g. data/paper-b.db:1:Paper B), got "${spec}"`);
+  const runId = Number(m[2]);
+  if (runId < 1) throw new UsageError(`--from ${spec}: the run id must be a positive integer`);
+  const title = m[3]?.trim();
+  if (m[3] !== undefined && !title) throw new UsageError(`--from ${spec}: the title after the run id is empty`);
+  return { db: m[1], runId, ...(title ? { title } : {}) };
+}
+
+async function cmdGallery(args: string[]): Promise<void> {
+  const { values, positionals } = parseArgs({
+    args,
+    options: {
+      from: { type: 'string', multiple: true },
+      description: { type: 'string', multiple: true },
+      top: { type: 'string' },
+      out: { type: 'string' },
+      import: { type: 'string' },
+      db: { type: 'string' },
+    },
+    allowPositionals: true,
+    strict: true,
+  });
+  if (positionals.length) throw new UsageError(`gallery takes no positional arguments (got "${positionals[0]}"): name runs with --from DB:RUN`);
+  const { DEFAULT_GALLERY, buildGalleryRun, galleryOf, importGalleryFile } = await import('./gallery.ts');
+  const { GalleryError } = await import('../shared/gallery.ts');
+  const toUsage = (e: unknown) => (e instanceof GalleryError ? new UsageError(e.message) : e);
+
+  if (values.import !== undefined) {
+    if (values.from || values.description || values.top !== undefined || values.out !== undefined) {
+      throw new UsageError('--import adds a gallery file to the archive --db: it takes no --from, --description, --top or --out');
+    }
+    if (!existsSync(values.import)) throw new UsageError(`no gallery file at ${values.import}`);
+    const archive = openArchive(values.db);
+    try {
+      const r = importGalleryFile(archive, values.import);
+      process.stdout.write(JSON.stringify({ db: values.db ?? DEFAULT_DB, runs: r.runs, titles: r.gallery.runs.map((x) => x.title) }) + '\n');
+    } catch (e) {
+      throw toUsage(e);
+    } finally {
+      archive.close();
+    }
+    return;
+  }
+
+  if (values.db !== undefined) throw new UsageError('--db is for --import; name the runs of a gallery with --from DB:RUN');
+  const specs = (values.from ?? []).map(parseFromSpec);
+  if (specs.length === 0) throw new UsageError('gallery needs at least one --from DB:RUN[:TITLE] (or --import FILE)');
+  const descriptions = values.description ?? [];
+  if (descriptions.length > 0 && descriptions.length !== specs.length) {
+    throw new UsageError(`--description is given ${descriptions.length} times for ${specs.length} --from: give one per run, in the same order, or none`);
+  }
+  const seen = new Set<string>();
+  for (const s of specs) {
+    const key = `${resolve(s.db)}:${s.runId}`;
+    if (seen.has(key)) throw new UsageError(`--from ${s.db}:${s.runId} is given twice`);
+    seen.add(key);
+    if (!existsSync(s.db)) throw new UsageError(`--from ${s.db}:${s.runId}: no archive at ${s.db}`);
+  }
+  const top = intOption(values.top, 'top', 5, 0, 1000);
+  const out = values.out ?? DEFAULT_GALLERY;
+
+  const runs = [];
+  for (const [i, s] of specs.entries()) {
+    const archive = openArchive(s.db);
+    try {
+      const run = archive.getRun(s.runId);
+      if (!run) throw new UsageError(`--from ${s.db}:${s.runId}: no run ${s.runId} in ${s.db}`);
+      const g = buildGalleryRun(archive, { runId: s.runId, title: s.title, description: descriptions[i] }, { top });
+      const last = g.generations.at(-1)!.generation;
+      if (run.status !== 'finished') {
+        process.stderr.write(`upright: run ${s.runId} of ${s.db} is ${run.status}: the gallery holds its complete generations 0–${last}\n`);
+      }
+      runs.push({ run: g, db: s.db, last });
+    } catch (e) {
+      throw e instanceof GalleryError ? new UsageError(`--from ${s.db}:${s.runId}: ${e.message}`) : e;
+    } finally {
+      archive.close();
+    }
+  }
+  let gallery;
+  try {
+    gallery = galleryOf(runs.map((r) => r.run));
+  } catch (e) {
+    throw toUsage(e);
+  }
+  const text = JSON.stringify(gallery) + '\n';
+  mkdirSync(dirname(resolve(out)), { recursive: true });
+  // a whole file or the old one: the server may read it at any moment
+  const tmp = `${out}.${process.pid}.tmp`;
+  writeFileSync(tmp, text);
+  renameSync(tmp, out);
+  const summary = {
+    out: relative(process.cwd(), resolve(out)) || out,
+    bytes: Buffer.byteLength(text),
+    creatures: gallery.runs.reduce((n, r) => n + r.creatures.length, 0),
+    runs: runs.map(({ run, db, last }) => ({
+      title: run.title,
+      from: `${db}:${run.source.runId}`,
+      generations: `0–${last}`,
+      creatures: run.creatures.length,
+      featured: run.creatures.filter((c) => c.featured !== null).length,
+      of: run.source.creatures,
+    })),
+  };
+  process.stdout.write(JSON.stringify(summary) + '\n');
 }
 
 function redisOption(url: string | undefined, workers: string | undefined): string | undefined {
@@ -375,6 +506,8 @@ async function main(argv: string[]): Promise<void> {
       return cmdReport(rest);
     case 'export':
       return cmdExport(rest);
+    case 'gallery':
+      return cmdGallery(rest);
     case undefined:
     case 'help':
     case '--help':
