@@ -2,7 +2,9 @@
  * One run: its status and controls (pause, resume, stop), live progress from
  * its Server-Sent Events, the score chart, and its best creatures. The
  * EventSource resumes by itself with Last-Event-ID after a dropped
- * connection; each (re)connection starts with a snapshot of the run.
+ * connection; each (re)connection starts with a snapshot of the run. A
+ * gallery run (an excerpt shipped with the app, shared/gallery.ts) shows its
+ * title and description instead of a note.
  */
 import type { z } from 'zod';
 import {
@@ -13,6 +15,7 @@ import {
   snapshotEventSchema,
   statusEventSchema,
 } from '../../shared/api.ts';
+import { EXCERPT_SENTENCE, galleryNoteOf } from '../../shared/gallery.ts';
 import { ApiError, eventsUrl, generations, getRun, runAction, topCreatures } from './api.ts';
 import { renderBestByGeneration, renderTop } from './best.ts';
 import { renderChart } from './chart.ts';
@@ -74,8 +77,19 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
     }
     if (disposed) return;
     const plan = planned(run.params);
+    const gallery = galleryNoteOf(run.note);
 
-    const title = h('h2', {}, `Run #${run.id}`);
+    const title = h('h2', {}, `Run #${run.id}`, gallery && ` · ${gallery.title}`);
+    const intro =
+      gallery &&
+      h(
+        'section',
+        { class: 'gallery-intro', 'data-testid': 'gallery-intro' },
+        h('span', { class: 'badge gallery' }, 'gallery'),
+        ' ',
+        gallery.description,
+        h('p', { class: 'muted' }, `${EXCERPT_SENTENCE} The chart and the statistics are those of the whole run.`),
+      );
     const badge = h('span', { class: `badge ${run.status}`, 'data-testid': 'run-status' }, run.status);
     const live = h('span', { class: 'live', 'data-testid': 'live-state' });
     const note = h('p', { class: 'note', 'data-testid': 'run-note', hidden: true });
@@ -109,12 +123,13 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
     fill(
       el,
       h('header', { class: 'run-head' }, title, badge, live, h('div', { class: 'controls' }, pause, resume, stop)),
+      intro,
       note,
       error,
       progress.el,
       h('section', { class: 'panel' }, h('h3', {}, 'Score per generation'), chart),
       h('section', { class: 'panel' }, h('h3', {}, 'Best creature of each generation'), best),
-      h('section', { class: 'panel' }, h('h3', {}, 'Top creatures of the run'), top),
+      h('section', { class: 'panel' }, h('h3', {}, gallery ? 'Top creatures in this excerpt' : 'Top creatures of the run'), top),
       h('section', { class: 'panel' }, h('h3', {}, 'Parameters'), facts, paramsJson),
     );
 
@@ -126,7 +141,8 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
       pause.disabled = r.status !== 'running';
       resume.disabled = !(r.status === 'paused' || r.status === 'failed');
       stop.disabled = TERMINAL.has(r.status) && r.status !== 'failed';
-      note.hidden = !r.note;
+      // a gallery run's note is its title and description, shown above
+      note.hidden = !r.note || gallery !== null;
       note.textContent = r.note ?? '';
       progress.status(r, stats.filter((s) => s.complete).length);
     };

@@ -1,5 +1,6 @@
-/** The list of runs: newest first, status and how far each has come; a click opens one. */
+/** The list of runs: newest first, status and how far each has come; a click opens one. Gallery runs carry a badge and their title. */
 import type { RunDto } from '../../shared/api.ts';
+import { galleryNoteOf } from '../../shared/gallery.ts';
 import { fill, h } from './dom.ts';
 import { short } from './format.ts';
 
@@ -24,11 +25,24 @@ export function renderRunsList(el: HTMLElement, runs: readonly RunDto[], selecte
         {},
         ...runs.map((r) => {
           const p = planned(r);
+          const gallery = galleryNoteOf(r.note);
           const row = h(
             'tr',
-            { 'data-testid': 'run-row', 'data-run-id': r.id, 'data-status': r.status, class: r.id === selected ? 'selected' : '' },
-            h('td', {}, h('a', { href: `?run=${r.id}`, 'data-testid': 'run-link', onclick: (e: Event) => { e.preventDefault(); open(r.id); } }, `#${r.id}`)),
-            h('td', {}, r.preset, p.population === null ? '' : h('span', { class: 'muted' }, ` · ${p.population}`)),
+            { 'data-testid': 'run-row', 'data-run-id': r.id, 'data-status': r.status, 'data-gallery': gallery !== null, class: r.id === selected ? 'selected' : '' },
+            h(
+              'td',
+              {},
+              h('a', { href: `?run=${r.id}`, 'data-testid': 'run-link', onclick: (e: Event) => { e.preventDefault(); open(r.id); } }, `#${r.id}`),
+              gallery && ' ',
+              gallery && h('span', { class: 'badge gallery', 'data-testid': 'gallery-badge', title: 'shipped with the app: an excerpt of a run (its featured creatures and their ancestors)' }, 'gallery'),
+            ),
+            h(
+              'td',
+              {},
+              r.preset,
+              p.population === null ? '' : h('span', { class: 'muted' }, ` · ${p.population}`),
+              gallery && h('div', { class: 'run-title', 'data-testid': 'run-title', title: gallery.description }, gallery.title),
+            ),
             h('td', {}, h('span', { class: `badge ${r.status}` }, r.status)),
             h('td', { class: 'num' }, `${Math.max(r.generation, 0)}${p.generations === null ? '' : ` / ${p.generations}`}`),
             h('td', { class: 'muted', title: r.createdAt }, short(r.createdAt)),

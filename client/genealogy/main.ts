@@ -12,6 +12,7 @@ import * as d3 from 'd3';
 import type { CreatureSummaryDto, RunDto } from '../../shared/api.ts';
 import type { ContributionsDto, ConvergenceDto, PedigreeGraphDto } from '../../shared/genealogy-api.ts';
 import { PEDIGREE_DEPTH_DEFAULT, PEDIGREE_DEPTH_MAX } from '../../shared/genealogy-api.ts';
+import { galleryNoteOf } from '../../shared/gallery.ts';
 import { ApiError, bestOfRun, getContributions, getConvergence, getCreature, getGeneration, getGenerations, getPedigree, getRun } from './api.ts';
 import { type Measure, type Target, type View, genealogyHref, parseTarget, parseView, viewerHref } from './route.ts';
 import { effective, operatorLabel, percent, score } from './format.ts';
@@ -151,6 +152,7 @@ async function main(): Promise<void> {
   const viewer = (id: number) => new URL(viewerHref(runId, id), document.baseURI).href;
 
   const run: RunDto | null = await getRun(runId).catch(() => null);
+  const excerpt = run !== null && galleryNoteOf(run.note) !== null;
   renderHeader(creature, run, view);
   document.title = `Genealogy of creature ${creature.id} (run ${runId}) — upright`;
 
@@ -251,7 +253,9 @@ async function main(): Promise<void> {
       drawScatter();
       const top = c.ancestors[0];
       const bestOfK = members.reduce<CreatureSummaryDto | null>((b, x) => (b === null || x.fitness > b.fitness ? x : b), null);
-      const parts = [`${c.ancestors.length} of the ${members.length} creatures of generation ${k} ${c.ancestors.length === 1 ? 'is an ancestor' : 'are ancestors'} of #${creature.id}`];
+      // a gallery run holds only featured creatures and their ancestors: say so rather than imply a whole generation
+      const kept = excerpt ? ' kept in this gallery excerpt' : '';
+      const parts = [`${c.ancestors.length} of the ${members.length} creatures of generation ${k}${kept} ${c.ancestors.length === 1 ? 'is an ancestor' : 'are ancestors'} of #${creature.id}`];
       const sameAsTop = top && bestOfK && top.id === bestOfK.id;
       if (top) parts.push(`the largest, #${top.id}${sameAsTop ? ` (also the best of generation ${k})` : ''}, contributes ${percent(top.contribution)}`);
       if (bestOfK && !sameAsTop) parts.push(`the best of generation ${k}, #${bestOfK.id}, ${share.has(bestOfK.id) ? `contributes ${percent(share.get(bestOfK.id)!)}` : 'contributes nothing'}`);
