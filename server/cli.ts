@@ -45,7 +45,8 @@ commands:
   gallery --from DB:RUN[:TITLE]... [--description TEXT]... [--top K] [--out FILE]
                                         write a gallery file (default public/gallery.json): per run its
                                         parameters, statistics, the best creature of each generation and
-                                        the K (default 5) best of the last, with all their ancestors
+                                        the K (default 5) best distinct scores of the last, with all
+                                        their ancestors
   gallery --import FILE [--db PATH]     add a gallery file's runs to an archive now
   runs [--db PATH] [--json]             list runs
   export RUN_ID [--db PATH] [--format jsonl|alife]

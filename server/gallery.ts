@@ -32,7 +32,7 @@ export interface GallerySpec {
 }
 
 export interface BuildOptions {
-  /** How many of the last complete generation's best creatures to feature (default 5). */
+  /** How many of the last complete generation's best creatures of distinct scores to feature, its best among them (default 5). */
   top?: number;
 }
 
@@ -43,7 +43,8 @@ const ordinal = (n: number) => {
 
 /**
  * The excerpt of one run: its complete generations' statistics, the best
- * creature of each of them and the `top` best of the last one, and every
+ * creature of each of them and the `top` best of the last one, one per
+ * distinct score (labelled with their rank in it), and every
  * ancestor of those back to generation 0. A run still evolving gives its
  * complete generations only.
  */
@@ -69,12 +70,17 @@ export function buildGalleryRun(archive: Archive, spec: GallerySpec, options: Bu
   const featured = new Map<number, string[]>();
   const feature = (id: number, label: string) => featured.set(id, [...(featured.get(id) ?? []), label]);
   for (const s of stats) if (s.bestCreatureId !== null) feature(s.bestCreatureId, `best of generation ${s.generation}`);
+  // Distinct scores only: a converged generation is full of copies of one creature, and of
+  // mutants whose changes do nothing (a bit-identical score is the same movement).
   const lastBest = stats[stats.length - 1].bestCreatureId;
-  archive
-    .queryCreatures(run.id, { generation: last, sort: 'fitness', order: 'desc', limit: top })
-    .forEach((c, rank) => {
-      if (c.id !== lastBest) feature(c.id, `${ordinal(rank + 1)} of generation ${last}`);
-    });
+  const ranked = archive.queryCreatures(run.id, { generation: last, sort: 'fitness', order: 'desc' });
+  const scores = new Set(ranked.filter((c) => c.id === lastBest).map((c) => c.fitness));
+  for (const [rank, c] of ranked.entries()) {
+    if (scores.size >= top) break;
+    if (c.id === lastBest || scores.has(c.fitness)) continue;
+    scores.add(c.fitness);
+    feature(c.id, `${ordinal(rank + 1)} of generation ${last}`);
+  }
 
   // their ancestry closure
   const included = new Set<number>();
@@ -101,7 +107,7 @@ export function buildGalleryRun(archive: Archive, spec: GallerySpec, options: Bu
     description:
       spec.description?.trim() ||
       `Run ${run.id} of preset ${run.preset} (population ${String(p.population)}, ${String(p.generations)} generations bred), ` +
-        `generations 0–${last}: the best creature of each generation and the ${top} best of generation ${last}, with their ancestors.`,
+        `generations 0–${last}: the best creature of each generation and the ${top} best distinct scores of generation ${last}, with their ancestors.`,
     source: { runId: run.id, status: run.status, createdAt: run.createdAt, creatures: archive.countCreatures(run.id) },
     preset: run.preset,
     seed: run.seed,

@@ -104,7 +104,14 @@ describe('building a gallery', () => {
     }
     const ranked = [...all.values()].filter((c) => c.generation === last).sort((x, y) => y.fitness - x.fitness || x.index - y.index);
     expect(refKey(ranked[0])).toBe(refKey(all.get(stats[last].bestCreatureId!)!));
-    ranked.slice(1, TOP).forEach((c, i) => expected.set(refKey(c), `${['2nd', '3rd'][i]} of generation ${last}`));
+    // the next best whose score is not featured yet in that generation, labelled by rank
+    const seen = [ranked[0].fitness];
+    ranked.forEach((c, rank) => {
+      if (seen.length === TOP || seen.includes(c.fitness)) return;
+      seen.push(c.fitness);
+      expected.set(refKey(c), `${['1st', '2nd', '3rd', '4th', '5th', '6th'][rank]} of generation ${last}`);
+    });
+    expect(seen).toHaveLength(TOP);
     const featured = new Map(run.creatures.filter((c) => c.featured !== null).map((c) => [refKey(c), c.featured]));
     expect(featured).toEqual(expected);
 
