@@ -6,7 +6,7 @@
  * `verified` in the viewer, and its genealogy page loads every panel.
  * Needs a Chromium ($CHROMIUM_PATH or /usr/bin/chromium); UPRIGHT_SKIP_BROWSER=1 skips.
  */
-import { writeFileSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import type { Browser } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
@@ -19,11 +19,12 @@ import { buildGallery } from '../server/gallery.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
 import { presetParams } from '../shared/evolution.ts';
 import { chromiumAvailable, collectPageErrors } from './helpers/browser.ts';
-import { call, tempDir } from './helpers/server.ts';
+import { call } from './helpers/server.ts';
 import { launchWebGLChromium, viewerState } from './helpers/viewer-browser.ts';
 
 const SKIP = process.env.UPRIGHT_SKIP_BROWSER === '1' || !chromiumAvailable();
-const tmp = tempDir('upright-gallery-ui-');
+mkdirSync(join(__dirname, 'tmp'), { recursive: true });
+const tmp = { dir: mkdtempSync(join(__dirname, 'tmp', 'gallery-ui-')) };
 let server: UprightServer;
 let browser: Browser;
 
@@ -53,7 +54,7 @@ describe.skipIf(SKIP)('the gallery in the dashboard', () => {
   afterAll(async () => {
     await browser?.close();
     await server?.close();
-    tmp.remove();
+    rmSync(tmp.dir, { recursive: true, force: true });
   });
 
   it('lists the gallery runs, opens one like a finished run, replays its best creature to verified and traces its genealogy', async () => {
