@@ -5,23 +5,25 @@
  * distribution (for f_min calibration) and, per X and f_min, how many
  * creatures the early stop would wrongly reject and the time it saves.
  *
- *   node --import tsx tests/bench/screening.ts [--count 2000] [--from 0] [--seed 2025] [--out FILE]
+ *   node --import tsx tests/bench/screening.ts [--count 2000] [--from 0] [--seed 2025] [--variant paper|authors-code] [--out FILE]
  */
 import { parseArgs } from 'node:util';
 import { writeFileSync } from 'node:fs';
 import { loadNodeEngine } from '../../server/node-engine.ts';
-import { DEFAULT_SIM_PARAMS, evaluationParams } from '../../shared/params.ts';
+import { DEFAULT_SIM_PARAMS, FITNESS_VARIANTS, type FitnessVariant, evaluationParams } from '../../shared/params.ts';
 import { randomCandidate } from '../../shared/evolution.ts';
 import { Simulation } from '../../shared/simulate.ts';
 
-const { values } = parseArgs({ options: { count: { type: 'string' }, from: { type: 'string' }, seed: { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { count: { type: 'string' }, from: { type: 'string' }, seed: { type: 'string' }, variant: { type: 'string' }, out: { type: 'string' } } });
 const count = Number(values.count ?? 2000);
 const from = Number(values.from ?? 0);
 const seed = Number(values.seed ?? 2025);
 const STOPS = [0.5, 1, 2, 3];
 
 const engine = await loadNodeEngine(DEFAULT_SIM_PARAMS.rapierBuild);
-const params = evaluationParams();
+const variant = (values.variant ?? 'paper') as FitnessVariant;
+if (!FITNESS_VARIANTS.includes(variant)) throw new Error(`--variant must be one of ${FITNESS_VARIANTS.join(', ')}`);
+const params = evaluationParams({ fitness: { variant } });
 const rows: { t: number; fitness: number; flagged: boolean; steps: number; stopAt: (number | null)[]; stopFitness: (number | null)[] }[] = [];
 for (let t = from; t < from + count; t++) {
   const sim = new Simulation(engine, randomCandidate(seed, t, engine.kernel), params);
