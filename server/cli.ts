@@ -18,7 +18,7 @@ import type { Evaluator } from './evaluator.ts';
 import { evolve } from './evolve.ts';
 import { progressPrinter } from './progress.ts';
 import { alifeCsv } from '../shared/genealogy.ts';
-import { PRESET_NAMES, PRESETS, type PresetName, presetParams } from '../shared/evolution.ts';
+import { PRESET_NAMES, PRESETS, type PresetName, applySettings, presetParams } from '../shared/evolution.ts';
 
 export const DEFAULT_DB = 'data/upright.db';
 
@@ -31,7 +31,8 @@ commands:
   evaluate FILE|- [--generation G] [--build B] [--dt DT]
                                         score a genome (or an array of genomes) from a JSON file or stdin
   evolve --preset P [--population N] [--generations G] [--elite E] [--seed S] [--workers W] [--db PATH] [--redis URL]
-                                        breed a new run; progress on stderr, a JSON summary on stdout
+         [--set PATH=VALUE]...          breed a new run; progress on stderr, a JSON summary on stdout
+                                        (--set overrides any parameter: --set fitness.variant=authors-code)
                                         (--redis: evaluate on the workers of that Redis queue instead of local threads)
   resume RUN_ID [--workers W] [--db PATH] [--redis URL]
                                         continue a halted run where it stopped
@@ -177,6 +178,7 @@ async function cmdEvolve(args: string[]): Promise<void> {
       workers: { type: 'string' },
       db: { type: 'string' },
       redis: { type: 'string' },
+      set: { type: 'string', multiple: true },
     },
     strict: true,
   });
@@ -191,7 +193,7 @@ async function cmdEvolve(args: string[]): Promise<void> {
   const workers = values.workers === undefined ? undefined : intOption(values.workers, 'workers', undefined, 1, 256);
   let params;
   try {
-    params = presetParams(preset, overrides);
+    params = applySettings(presetParams(preset, overrides), values.set ?? []);
   } catch (e) {
     throw new UsageError(`invalid parameters: ${(e as Error).message}`);
   }

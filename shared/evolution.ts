@@ -129,6 +129,35 @@ export function presetParams(name: PresetName, overrides: Partial<EvolutionParam
   });
 }
 
+/**
+ * `path=value` settings (the CLI's `evolve --set`) override any run parameter by its dotted path
+ * (`fitness.variant=authors-code`, `minScore=0.2`, `sim.maxMotorForce=1000`);
+ * the value is read as JSON when it parses, else as a string, and the whole
+ * parameter set is validated again.
+ */
+export function applySettings(params: EvolutionParams, settings: readonly string[]): EvolutionParams {
+  const out = structuredClone(params) as unknown as Record<string, unknown>;
+  for (const s of settings) {
+    const eq = s.indexOf('=');
+    if (eq <= 0) throw new Error(`--set wants path=value, got ${JSON.stringify(s)}`);
+    const path = s.slice(0, eq).split('.');
+    const raw = s.slice(eq + 1);
+    let value: unknown;
+    try {
+      value = JSON.parse(raw);
+    } catch {
+      value = raw;
+    }
+    let node = out;
+    for (const [i, key] of path.entries()) {
+      if (!Object.hasOwn(node, key)) throw new Error(`--set ${path.join('.')}: no parameter ${JSON.stringify(path.slice(0, i + 1).join('.'))}`);
+      if (i === path.length - 1) node[key] = value;
+      else node = node[key] as Record<string, unknown>;
+    }
+  }
+  return evolutionParamsSchema.parse(out);
+}
+
 export function evaluationParamsFor(p: EvolutionParams, generation: number): EvaluationParams {
   return { sim: p.sim, fitness: p.fitness, generation };
 }

@@ -1,0 +1,29 @@
+import { describe, expect, it } from 'vitest';
+import { applySettings, presetParams } from '../shared/evolution.ts';
+
+
+describe('evolve --set PATH=VALUE', () => {
+  const base = presetParams('paper-b');
+
+  it('overrides nested parameters, reading values as JSON when they parse', () => {
+    const p = applySettings(base, ['fitness.variant=authors-code', 'minScore=0.11', 'sim.maxMotorForce=1000', 'minScore=0.2']);
+    expect(p.fitness.variant).toBe('authors-code');
+    expect(p.minScore).toBe(0.2); // the last setting wins
+    expect(p.sim.maxMotorForce).toBe(1000);
+    expect(p.population).toBe(base.population);
+    expect(base.fitness.variant).toBe('paper'); // the input is not changed
+  });
+
+  it('sets null (no screening) and whole objects', () => {
+    const p = applySettings(base, ['minScore=null', 'selection={"kind":"fixed-temperature","t0":4,"c":0}']);
+    expect(p.minScore).toBeNull();
+    expect(p.selection.kind).toBe('fixed-temperature');
+  });
+
+  it('rejects unknown paths, malformed settings and invalid values with what is wrong', () => {
+    expect(() => applySettings(base, ['fitness.varient=paper'])).toThrow(/no parameter "fitness.varient"/);
+    expect(() => applySettings(base, ['population'])).toThrow(/path=value/);
+    expect(() => applySettings(base, ['fitness.variant=best'])).toThrow(/variant/);
+    expect(() => applySettings(base, ['elite=5000'])).toThrow(/elite must be smaller than population/);
+  });
+});
