@@ -21,6 +21,13 @@ describe('upright random', () => {
     expect(run(['random', '--seed', '8', '--count', '3']).out).not.toBe(a.out);
   });
 
+  it('works from any directory, not only inside the repository', () => {
+    const r = spawnSync(BIN, ['random', '--seed', '7', '--count', '1'], { cwd: '/', encoding: 'utf8', timeout: 60_000 });
+    expect(r.stderr).toBe('');
+    expect(r.status).toBe(0);
+    expect(JSON.parse(r.stdout)).toHaveLength(1);
+  });
+
   it('rejects a missing or malformed seed and count', () => {
     for (const args of [['random'], ['random', '--seed', 'x'], ['random', '--seed', '1', '--count', '0'], ['random', '--seed', '1', '--bogus']]) {
       const r = run(args);
