@@ -106,6 +106,13 @@ export const fitnessParamsSchema = z
     exemptLimbs: z.number().int().min(0).max(18),
     /** Total damage scale [code: 1e-4]. */
     damageScale: finite.min(0),
+    /**
+     * [choice, off in the paper presets] A creature whose head ends the evaluation
+     * below the threshold (1 − δ)·z0 (it fell and stayed down) scores 0, flagged
+     * `fell`. Leaning over and toppling scores under both printed and authors'
+     * fitness (docs/RESULTS.md); this makes falling cost everything.
+     */
+    mustEndUpright: z.boolean().optional(),
   })
   .strict();
 export type FitnessParams = Readonly<z.infer<typeof fitnessParamsSchema>>;

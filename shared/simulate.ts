@@ -17,7 +17,7 @@ import { type Controller, STATE_STRIDE } from './kernel.ts';
 import type { Engine, Rapier } from './engine.ts';
 import { type Box, type Quat, type Vec3, QUAT_IDENTITY, boxBottom, boxPenetration, qconj, qmul, quatFromTo, rotate } from './geometry.ts';
 
-export const FLAGS = ['invalid-body', 'non-finite', 'runaway-speed', 'interpenetration', 'joint-failure', 'evaluation-error'] as const;
+export const FLAGS = ['invalid-body', 'non-finite', 'runaway-speed', 'interpenetration', 'joint-failure', 'evaluation-error', 'fell'] as const;
 export type Flag = (typeof FLAGS)[number];
 
 export interface EvaluationResult {
@@ -384,6 +384,7 @@ export class Simulation {
       this.earlyStopped = this.fitness.result().fitness < this.earlyStopMinScore;
     }
     if (this.stepIndex >= this.totalSteps || this.earlyStopped) {
+      if (!this.earlyStopped && this.params.fitness.mustEndUpright && this.stepIndex > this.settleSteps) this.checkUpright();
       this.done = true;
       return false;
     }
@@ -396,6 +397,14 @@ export class Simulation {
     this.stepIndex++;
     this.readState();
     return true;
+  }
+
+  private checkUpright(): void {
+    const { z0 } = this.fitness.result();
+    const floor = (1 - this.params.fitness.delta) * z0;
+    if (this.head[1] < floor) {
+      this.flag('fell', `the head ended at ${this.head[1].toFixed(3)} m, below the threshold ${floor.toFixed(3)} m (z0 ${z0.toFixed(3)} m)`);
+    }
   }
 
   /** Runs to the end and returns the score. */

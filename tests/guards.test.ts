@@ -116,4 +116,40 @@ describe('adversarial genomes', () => {
     const strict = evaluate(e, quadruped(), evaluationParams({ sim: { maxJointSeparation: 1e-9 }, fitness: { baseSeconds: 2 } }));
     expect(strict.flags).toContain('joint-failure');
   });
+
+  it('with mustEndUpright, a creature that falls and stays down scores 0, flagged fell: the toppler evolution found', () => {
+    const fx = JSON.parse(readFileSync(join(__dirname, 'fixtures/toppler.json'), 'utf8'));
+    const genome = parseGenome(fx.genome);
+    const archived = evaluationParamsSchema.parse(fx.evaluation);
+    const plain = evaluate(e, genome, archived);
+    expect(plain.fitness).toBe(fx.archivedFitness); // it replays as archived
+    expect(plain.gait.headAboveFraction).toBeLessThan(0.2);
+    const upright = evaluate(e, genome, { ...archived, fitness: { ...archived.fitness, mustEndUpright: true } });
+    expect(upright.flags).toEqual(['fell']);
+    expect(upright.fitness).toBe(0);
+    expect(upright.notes[0]).toMatch(/below the threshold/);
+    expect(upright.steps).toBe(plain.steps); // judged at the end, not earlier
+  });
+
+  it('mustEndUpright leaves a creature whose head ends above the threshold exactly as it was', () => {
+    const params = evaluationParams({ fitness: { baseSeconds: 3 } });
+    const strict = { ...params, fitness: { ...params.fitness, mustEndUpright: true } };
+    let fell = 0, stood = 0;
+    for (let i = 0; i < 20; i++) {
+      const g = randomGenome(Rng.from(77, i), e.kernel).genome;
+      const a = evaluate(e, g, params);
+      const b = evaluate(e, g, strict);
+      if (a.flags.length) continue;
+      if (b.flags.includes('fell')) {
+        fell++;
+        expect(b.fitness).toBe(0);
+      } else {
+        stood++;
+        expect(b).toEqual(a);
+      }
+    }
+    // both outcomes occur among random creatures, so the rule is tested both ways
+    expect(fell).toBeGreaterThan(0);
+    expect(stood).toBeGreaterThan(0);
+  });
 });

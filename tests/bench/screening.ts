@@ -5,7 +5,7 @@
  * distribution (for f_min calibration) and, per X and f_min, how many
  * creatures the early stop would wrongly reject and the time it saves.
  *
- *   node --import tsx tests/bench/screening.ts [--count 2000] [--from 0] [--seed 2025] [--variant paper|authors-code] [--out FILE]
+ *   node --import tsx tests/bench/screening.ts [--count 2000] [--from 0] [--seed 2025] [--variant paper|authors-code] [--must-end-upright] [--out FILE]
  */
 import { parseArgs } from 'node:util';
 import { writeFileSync } from 'node:fs';
@@ -14,7 +14,7 @@ import { DEFAULT_SIM_PARAMS, FITNESS_VARIANTS, type FitnessVariant, evaluationPa
 import { randomCandidate } from '../../shared/evolution.ts';
 import { Simulation } from '../../shared/simulate.ts';
 
-const { values } = parseArgs({ options: { count: { type: 'string' }, from: { type: 'string' }, seed: { type: 'string' }, variant: { type: 'string' }, out: { type: 'string' } } });
+const { values } = parseArgs({ options: { count: { type: 'string' }, from: { type: 'string' }, seed: { type: 'string' }, variant: { type: 'string' }, 'must-end-upright': { type: 'boolean' }, out: { type: 'string' } } });
 const count = Number(values.count ?? 2000);
 const from = Number(values.from ?? 0);
 const seed = Number(values.seed ?? 2025);
@@ -23,7 +23,7 @@ const STOPS = [0.5, 1, 2, 3];
 const engine = await loadNodeEngine(DEFAULT_SIM_PARAMS.rapierBuild);
 const variant = (values.variant ?? 'paper') as FitnessVariant;
 if (!FITNESS_VARIANTS.includes(variant)) throw new Error(`--variant must be one of ${FITNESS_VARIANTS.join(', ')}`);
-const params = evaluationParams({ fitness: { variant } });
+const params = evaluationParams({ fitness: { variant, ...(values['must-end-upright'] ? { mustEndUpright: true } : {}) } });
 const rows: { t: number; fitness: number; flagged: boolean; steps: number; stopAt: (number | null)[]; stopFitness: (number | null)[] }[] = [];
 for (let t = from; t < from + count; t++) {
   const sim = new Simulation(engine, randomCandidate(seed, t, engine.kernel), params);
