@@ -56,6 +56,7 @@ export function paramsFromRequest(r: CreateRunRequest): EvolutionParams {
   const fitness = { ...base.fitness };
   if (r.baseSeconds !== undefined) fitness.baseSeconds = r.baseSeconds;
   if (r.fitnessVariant !== undefined) fitness.variant = r.fitnessVariant;
+  if (r.mustEndUpright !== undefined) fitness.mustEndUpright = r.mustEndUpright;
   const selection = { ...base.selection };
   if (r.selection !== undefined) selection.kind = r.selection;
   if (r.t0 !== undefined) selection.t0 = r.t0;

@@ -29,6 +29,7 @@ export const createRunSchema = z
     dt: z.number().finite().min(1 / 1000).max(1 / 30).optional(),
     baseSeconds: z.number().finite().positive().max(120).optional(),
     fitnessVariant: z.enum(FITNESS_VARIANTS).optional(),
+    mustEndUpright: z.boolean().optional(),
     rapierBuild: z.enum(RAPIER_BUILDS).optional(),
     selection: z.enum(['sds', 'fixed-temperature']).optional(),
     t0: z.number().finite().positive().max(1e6).optional(),

@@ -83,7 +83,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /**
@@ -106,6 +106,19 @@ export const PRESETS: Record<PresetName, { description: string; overrides: Parti
   'paper-plain': {
     description: 'Section IV-A1: 1000 creatures, elite 25, 20 generations, no screening',
     overrides: { population: 1000, elite: 25, generations: 20, minScore: null },
+  },
+  upright: {
+    description:
+      'paper-b where a creature that falls and stays down scores 0 (our extension: under the paper\'s fitness alone, leaning over and toppling wins)',
+    // minScore keeps paper-b's acceptance rate: the 80th percentile of 1200 random
+    // creatures under this rule is 0.0035 (tests/bench/screening.ts --must-end-upright)
+    overrides: {
+      population: 1000,
+      elite: 25,
+      generations: 10,
+      minScore: 0.0035,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, mustEndUpright: true },
+    },
   },
   quick: {
     description: 'A small smoke run: 12 creatures, elite 2, 3 generations of 2 s evaluations',

@@ -27,3 +27,18 @@ describe('evolve --set PATH=VALUE', () => {
     expect(() => applySettings(base, ['elite=5000'])).toThrow(/elite must be smaller than population/);
   });
 });
+
+describe('POST /api/runs overrides', () => {
+  it('map each request field onto the stored parameters, the upright rule included', async () => {
+    const { paramsFromRequest } = await import('../server/runs.ts');
+    const { createRunSchema } = await import('../shared/api.ts');
+    const req = createRunSchema.parse({ preset: 'paper-b', fitnessVariant: 'authors-code', mustEndUpright: true, maxMotorForce: 500 });
+    const p = paramsFromRequest(req);
+    expect(p.fitness.variant).toBe('authors-code');
+    expect(p.fitness.mustEndUpright).toBe(true);
+    expect(p.sim.maxMotorForce).toBe(500);
+    expect(paramsFromRequest(createRunSchema.parse({ preset: 'upright', mustEndUpright: false })).fitness.mustEndUpright).toBe(false);
+    expect(paramsFromRequest(createRunSchema.parse({ preset: 'upright' })).fitness.mustEndUpright).toBe(true);
+    expect(createRunSchema.safeParse({ preset: 'paper-b', mustEndUpright: 'yes' }).success).toBe(false);
+  });
+});

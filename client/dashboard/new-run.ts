@@ -24,6 +24,8 @@ interface Field {
   int?: boolean;
   /** Blank means null (no screening). */
   nullable?: boolean;
+  /** A yes/no choice sent as a boolean. */
+  boolean?: boolean;
 }
 
 export const FIELDS: readonly Field[] = [
@@ -36,6 +38,7 @@ export const FIELDS: readonly Field[] = [
   { key: 'maxMotorForce', label: 'max motor torque', hint: 'hinge motor torque cap, N·m', group: 'simulation', value: (p) => p.sim.maxMotorForce },
   { key: 'rapierBuild', label: 'Rapier build', hint: 'which physics build simulates', group: 'simulation', value: (p) => p.sim.rapierBuild, options: RAPIER_BUILDS },
   { key: 'fitnessVariant', label: 'fitness', hint: "the paper's score, or the authors' code's", group: 'simulation', value: (p) => p.fitness.variant, options: FITNESS_VARIANTS },
+  { key: 'mustEndUpright', label: 'falls score 0', hint: 'a creature whose head ends below the threshold scores 0 (our extension; off in the paper presets)', group: 'simulation', value: (p) => (p.fitness.mustEndUpright ? 'yes' : 'no'), options: ['no', 'yes'], boolean: true },
   { key: 'selection', label: 'selection', hint: 'Boltzmann temperature: SDS schedule or fixed', group: 'selection', value: (p) => p.selection.kind, options: ['sds', 'fixed-temperature'] },
   { key: 't0', label: 'T₀', hint: 'initial temperature', group: 'selection', value: (p) => p.selection.t0 },
   { key: 'c', label: 'c', hint: 'SDS cooling coefficient', group: 'selection', value: (p) => p.selection.c },
@@ -141,7 +144,8 @@ export function newRunForm(onCreated: (run: RunDto) => void): HTMLFormElement {
     for (const f of FIELDS) {
       const raw = inputs.get(f.key)!.value.trim();
       if (raw === shown(f.value(p))) continue;
-      if (f.options) body[f.key] = raw;
+      if (f.boolean) body[f.key] = raw === 'yes';
+      else if (f.options) body[f.key] = raw;
       else if (raw === '' && f.nullable) body[f.key] = null;
       else if (raw === '') {
         showError(`${f.label}: a value is needed (the preset's is ${shown(f.value(p))})`, f.key);
