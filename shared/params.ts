@@ -24,6 +24,8 @@ export const simParamsSchema = z
     solverIterations: z.number().int().min(1).max(32),
     gravity: positive.max(100), // 9.8 [code]
     friction: finite.min(0).max(10), // 1.0 [code]
+    /** Restitution of every collider; absent: Rapier's default, 0 (inelastic contacts). */
+    restitution: finite.min(0).max(1).optional(),
     /** Box density, kg/m^3 [choice]. */
     density: positive.max(1e5),
     /** Maximum hinge motor torque, N·m (100 [code]; the paper raised it). */

@@ -144,7 +144,9 @@ export class Simulation {
     this.world.timestep = sim.dt;
     this.world.integrationParameters.numSolverIterations = sim.solverIterations;
     const ground = this.world.createRigidBody(R.RigidBodyDesc.fixed().setTranslation(0, -0.5, 0));
-    this.world.createCollider(R.ColliderDesc.cuboid(1000, 0.5, 1000).setFriction(sim.friction), ground);
+    const groundDesc = R.ColliderDesc.cuboid(1000, 0.5, 1000).setFriction(sim.friction);
+    if (sim.restitution !== undefined) groundDesc.setRestitution(sim.restitution);
+    this.world.createCollider(groundDesc, ground);
 
     for (const limb of this.body.limbs) {
       const [px, py, pz] = limb.position;
@@ -152,10 +154,9 @@ export class Simulation {
       const rb = this.world.createRigidBody(
         R.RigidBodyDesc.dynamic().setTranslation(px, py, pz).setRotation({ x: qx, y: qy, z: qz, w: qw }).setCanSleep(false),
       );
-      this.world.createCollider(
-        R.ColliderDesc.cuboid(limb.half[0], limb.half[1], limb.half[2]).setDensity(sim.density).setFriction(sim.friction),
-        rb,
-      );
+      const desc = R.ColliderDesc.cuboid(limb.half[0], limb.half[1], limb.half[2]).setDensity(sim.density).setFriction(sim.friction);
+      if (sim.restitution !== undefined) desc.setRestitution(sim.restitution);
+      this.world.createCollider(desc, rb);
       this.bodies.push(rb);
     }
     const v = (a: Vec3) => ({ x: a[0], y: a[1], z: a[2] });
