@@ -13,7 +13,7 @@ import type { AddressInfo } from 'node:net';
 import { basename, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { z } from 'zod';
-import { Archive, type CreatureRecord, type RunRecord } from './archive.ts';
+import { Archive, type CreatureRecord, type RunRecord, creatureFields } from './archive.ts';
 import type { Evaluator } from './evaluator.ts';
 import { type FirstStartResult, importGalleryOnFirstStart } from './gallery.ts';
 import { WorkerPool } from './pool.ts';
@@ -128,27 +128,7 @@ function runDto(manager: RunManager, r: RunRecord) {
 
 /** The creature as the API shows it, with what the viewer needs to replay it exactly. */
 function creatureDto(run: RunRecord, c: CreatureRecord, withGenome: boolean) {
-  const base = {
-    id: c.id,
-    runId: c.runId,
-    generation: c.generation,
-    index: c.index,
-    fitness: c.fitness,
-    area: c.area,
-    damage: c.damage,
-    steps: c.steps,
-    simSeconds: c.simSeconds,
-    limbs: c.limbs,
-    gait: c.gait,
-    flags: [...c.flags],
-    notes: [...c.notes],
-    parentA: c.parentA,
-    parentB: c.parentB,
-    operator: c.operator,
-    elite: c.elite,
-    geneShareA: c.geneShareA,
-    tries: c.tries,
-  };
+  const base = { id: c.id, runId: c.runId, ...creatureFields(c), parentA: c.parentA, parentB: c.parentB };
   if (!withGenome) return base;
   const params = evolutionParamsSchema.parse(run.params);
   return { ...base, genome: c.genome, evaluation: evaluationParamsFor(params, c.generation) };

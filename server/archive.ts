@@ -59,6 +59,30 @@ export interface CreatureRecord extends CreatureInput {
   id: number;
 }
 
+/** A creature's own figures: everything but its run, genome and parents (which differ by where it is copied to). */
+export type CreatureFields = Omit<CreatureInput, 'runId' | 'genome' | 'parentA' | 'parentB'>;
+
+/** Copies a creature's own figures, whatever shape holds them (a record, an API object, a gallery entry). */
+export function creatureFields(c: CreatureFields): CreatureFields & { flags: string[]; notes: string[] } {
+  return {
+    generation: c.generation,
+    index: c.index,
+    fitness: c.fitness,
+    area: c.area,
+    damage: c.damage,
+    steps: c.steps,
+    simSeconds: c.simSeconds,
+    limbs: c.limbs,
+    gait: { ...c.gait },
+    flags: [...c.flags],
+    notes: [...c.notes],
+    operator: c.operator,
+    elite: c.elite,
+    geneShareA: c.geneShareA,
+    tries: c.tries,
+  };
+}
+
 export interface GenerationStats {
   runId: number;
   generation: number;

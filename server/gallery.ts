@@ -6,7 +6,7 @@
 import { createHash } from 'node:crypto';
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import type { Archive, CreatureRecord } from './archive.ts';
+import { type Archive, type CreatureRecord, creatureFields } from './archive.ts';
 import {
   GALLERY_VERSION,
   type CreatureRef,
@@ -131,27 +131,7 @@ export function buildGalleryRun(archive: Archive, spec: GallerySpec, options: Bu
 }
 
 function galleryCreature(c: CreatureRecord, ref: (id: number | null) => CreatureRef | null, featured: string | null): GalleryCreature {
-  return {
-    generation: c.generation,
-    index: c.index,
-    genome: c.genome as GalleryCreature['genome'],
-    fitness: c.fitness,
-    area: c.area,
-    damage: c.damage,
-    steps: c.steps,
-    simSeconds: c.simSeconds,
-    limbs: c.limbs,
-    gait: { ...c.gait },
-    flags: [...c.flags],
-    notes: [...c.notes],
-    parentA: ref(c.parentA),
-    parentB: ref(c.parentB),
-    operator: c.operator,
-    elite: c.elite,
-    geneShareA: c.geneShareA,
-    tries: c.tries,
-    featured,
-  };
+  return { ...creatureFields(c), genome: c.genome as GalleryCreature['genome'], parentA: ref(c.parentA), parentB: ref(c.parentB), featured };
 }
 
 /** A gallery of the given runs, checked against the schema (so a file that is written can be read back). */
@@ -195,27 +175,7 @@ function importRun(archive: Archive, g: GalleryRun): number {
   };
   const creatures = [...g.creatures].sort((a, b) => a.generation - b.generation || a.index - b.index);
   for (const c of creatures) {
-    const id = archive.insertCreature({
-      runId: run.id,
-      generation: c.generation,
-      index: c.index,
-      genome: c.genome,
-      fitness: c.fitness,
-      area: c.area,
-      damage: c.damage,
-      steps: c.steps,
-      simSeconds: c.simSeconds,
-      limbs: c.limbs,
-      gait: c.gait,
-      flags: c.flags,
-      notes: c.notes,
-      parentA: remap(c.parentA),
-      parentB: remap(c.parentB),
-      operator: c.operator,
-      elite: c.elite,
-      geneShareA: c.geneShareA,
-      tries: c.tries,
-    });
+    const id = archive.insertCreature({ runId: run.id, ...creatureFields(c), genome: c.genome, parentA: remap(c.parentA), parentB: remap(c.parentB) });
     idOf.set(refKey(c), id);
   }
   for (const s of g.generations) {
