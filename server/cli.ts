@@ -42,9 +42,9 @@ commands:
   serve [--host H] [--port P] [--db PATH] [--workers W] [--no-build] [--no-gallery]
                                         serve the dashboard and API (default http://127.0.0.1:3000);
                                         builds the client first when it is missing or stale; imports
-                                        public/gallery.json into an empty archive on its first start
+                                        public/gallery.json.gz into an empty archive on its first start
   gallery --from DB:RUN[:TITLE]... [--description TEXT]... [--top K] [--out FILE]
-                                        write a gallery file (default public/gallery.json): per run its
+                                        write a gallery file (default public/gallery.json.gz; gzip when FILE ends in .gz): per run its
                                         parameters, statistics, the best creature of each generation and
                                         the K (default 5) best distinct scores of the last, with all
                                         their ancestors
@@ -373,7 +373,7 @@ async function cmdGallery(args: string[]): Promise<void> {
     strict: true,
   });
   if (positionals.length) throw new UsageError(`gallery takes no positional arguments (got "${positionals[0]}"): name runs with --from DB:RUN`);
-  const { DEFAULT_GALLERY, buildGalleryRun, galleryOf, importGalleryFile } = await import('./gallery.ts');
+  const { DEFAULT_GALLERY, buildGalleryRun, encodeGalleryFile, galleryOf, importGalleryFile } = await import('./gallery.ts');
   const { GalleryError } = await import('../shared/gallery.ts');
   const toUsage = (e: unknown) => (e instanceof GalleryError ? new UsageError(e.message) : e);
 
@@ -439,11 +439,13 @@ async function cmdGallery(args: string[]): Promise<void> {
   mkdirSync(dirname(resolve(out)), { recursive: true });
   // a whole file or the old one: the server may read it at any moment
   const tmp = `${out}.${process.pid}.tmp`;
-  writeFileSync(tmp, text);
+  const bytes = encodeGalleryFile(out, text);
+  writeFileSync(tmp, bytes);
   renameSync(tmp, out);
   const summary = {
     out: relative(process.cwd(), resolve(out)) || out,
-    bytes: Buffer.byteLength(text),
+    bytes: bytes.length,
+    jsonBytes: Buffer.byteLength(text),
     creatures: gallery.runs.reduce((n, r) => n + r.creatures.length, 0),
     runs: runs.map(({ run, db, last }) => ({
       title: run.title,

@@ -5,6 +5,7 @@
  */
 import { createHash } from 'node:crypto';
 import { readFileSync } from 'node:fs';
+import { gunzipSync, gzipSync } from 'node:zlib';
 import { fileURLToPath } from 'node:url';
 import { type Archive, type CreatureRecord, creatureFields } from './archive.ts';
 import {
@@ -20,7 +21,12 @@ import {
 } from '../shared/gallery.ts';
 
 /** The gallery shipped with the app, resolved from this file (not the working directory). */
-export const DEFAULT_GALLERY = fileURLToPath(new URL('../public/gallery.json', import.meta.url));
+export const DEFAULT_GALLERY = fileURLToPath(new URL('../public/gallery.json.gz', import.meta.url));
+
+/** A gallery file's bytes: gzip when its name ends in .gz (the shipped one: ancestors share most genes, so it packs ≈ 14×). */
+export function encodeGalleryFile(path: string, text: string): Buffer {
+  return path.endsWith('.gz') ? gzipSync(text, { level: 9 }) : Buffer.from(text);
+}
 
 /** Featured creatures of the last complete generation besides its best (default). */
 export const DEFAULT_TOP = 5;
@@ -201,12 +207,13 @@ function importRun(archive: Archive, g: GalleryRun): number {
 
 /** Reads and validates a gallery file; throws GalleryError saying what is wrong (ENOENT stays a plain error with its code). */
 export function readGallery(path: string): { gallery: Gallery; sha256: string } {
-  const text = readFileSync(path, 'utf8');
+  const bytes = readFileSync(path);
   let data: unknown;
   try {
+    const text = path.endsWith('.gz') ? gunzipSync(bytes).toString('utf8') : bytes.toString('utf8');
     data = JSON.parse(text);
   } catch (e) {
-    throw new GalleryError(`${path} is not valid JSON: ${(e as Error).message}`);
+    throw new GalleryError(`${path} is not valid ${path.endsWith('.gz') ? 'gzipped ' : ''}JSON: ${(e as Error).message}`);
   }
   const gallery = parseGallery(data);
   // of the content, not the bytes: re-indenting or a CRLF checkout is not a new gallery

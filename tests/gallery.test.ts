@@ -17,6 +17,7 @@ import { evolve } from '../server/evolve.ts';
 import {
   buildGallery,
   buildGalleryRun,
+  encodeGalleryFile,
   galleryMetaKey,
   galleryOf,
   importGallery,
@@ -331,6 +332,14 @@ describe('first start', () => {
     const reformatted = join(dir, 'reformatted.json');
     writeFileSync(reformatted, JSON.stringify(gallery, null, 2).replace(/\n/g, '\r\n'));
     expect(start(db, reformatted).action).toBe('already');
+    // and so is the same content gzipped (the shipped file is public/gallery.json.gz)
+    const packed = join(dir, 'packed.json.gz');
+    writeFileSync(packed, encodeGalleryFile(packed, JSON.stringify(gallery)));
+    expect(readFileSync(packed).subarray(0, 2)).toEqual(Buffer.from([0x1f, 0x8b]));
+    expect(readGallery(packed).gallery).toEqual(gallery);
+    expect(start(db, packed).action).toBe('already');
+    writeFileSync(packed, Buffer.from(JSON.stringify(gallery))); // not gzip under a .gz name
+    expect(() => readGallery(packed)).toThrow(/is not valid gzipped JSON/);
     // a different gallery file is imported once too
     const other = join(dir, 'other.json');
     writeFileSync(other, JSON.stringify({ ...gallery, runs: [{ ...gallery.runs[1], title: 'Another' }] }));

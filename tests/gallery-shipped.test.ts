@@ -1,0 +1,45 @@
+/**
+ * The gallery shipped in public/gallery.json.gz (docs/RESULTS.md): it must be
+ * there, parse, stay small, and every creature it features must replay to
+ * the stored bits with its run's parameters — what the viewer calls
+ * `verified` — so a new user's first look at the app is honest.
+ */
+import { existsSync, statSync } from 'node:fs';
+import { join } from 'node:path';
+import { describe, expect, it } from 'vitest';
+import { readGallery } from '../server/gallery.ts';
+import { evaluationParamsFor, evolutionParamsSchema } from '../shared/evolution.ts';
+import { evaluate } from '../shared/simulate.ts';
+import { compareScores } from '../client/viewer/verify.ts';
+import { engine } from './helpers/engine.ts';
+
+const FILE = join(__dirname, '../public/gallery.json.gz');
+
+describe('the shipped gallery', () => {
+  it('exists, parses and is small', () => {
+    expect(existsSync(FILE)).toBe(true);
+    expect(statSync(FILE).size).toBeLessThan(300_000);
+    const { gallery: g } = readGallery(FILE);
+    expect(g.runs.length).toBeGreaterThanOrEqual(2);
+    for (const r of g.runs) expect(r.creatures.some((c) => c.featured !== null)).toBe(true);
+  });
+
+  it('replays every featured creature to its stored score, bit for bit', async () => {
+    const { gallery: g } = readGallery(FILE);
+    let checked = 0;
+    for (const run of g.runs) {
+      const params = evolutionParamsSchema.parse(run.params);
+      const e = await engine(params.sim.rapierBuild);
+      for (const c of run.creatures.filter((x) => x.featured !== null)) {
+        const r = evaluate(e, c.genome, evaluationParamsFor(params, c.generation));
+        const why = `${run.title}, ${c.featured}`;
+        expect(compareScores(c, r).verdict, why).toBe('verified');
+        expect([r.fitness, r.area, r.damage, r.steps], why).toEqual([c.fitness, c.area, c.damage, c.steps]);
+        expect(r.gait, why).toEqual(c.gait);
+        expect(r.flags, why).toEqual(c.flags);
+        checked++;
+      }
+    }
+    expect(checked).toBeGreaterThan(0);
+  });
+});
