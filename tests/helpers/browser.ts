@@ -5,7 +5,7 @@
  * browser: the executable is $CHROMIUM_PATH or /usr/bin/chromium.
  */
 import { accessSync, constants } from 'node:fs';
-import { createServer } from 'node:http';
+import { type Server, createServer } from 'node:http';
 import type { AddressInfo } from 'node:net';
 import { build } from 'esbuild';
 import { type Browser, type Page, chromium } from 'playwright-core';
@@ -84,6 +84,11 @@ export async function serveStatic(files: Record<string, StaticFile>): Promise<St
     res.writeHead(200, { 'content-type': file.type, 'content-length': file.body.length, 'cache-control': 'no-store' });
     res.end(req.method === 'HEAD' ? undefined : file.body);
   });
+  return listenLocal(server);
+}
+
+/** Starts `server` on 127.0.0.1 at a free port; close() ends it and its open connections. */
+export async function listenLocal(server: Server): Promise<StaticServer> {
   await new Promise<void>((resolve, reject) => {
     server.once('error', reject);
     server.listen(0, '127.0.0.1', () => resolve());

@@ -12,10 +12,10 @@
  */
 import { existsSync, readFileSync, statSync } from 'node:fs';
 import { createServer } from 'node:http';
-import type { AddressInfo } from 'node:net';
 import { extname, join, normalize, sep } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { Archive } from '../../server/archive.ts';
+import { listenLocal } from './browser.ts';
 import { InlineEvaluator } from '../../server/evaluator.ts';
 import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
 
@@ -56,20 +56,7 @@ async function listen(handler: Handler, kind: RunningServer['kind']): Promise<Ru
     res.writeHead(out.status, { 'content-type': out.type, 'cache-control': 'no-store' });
     res.end(req.method === 'HEAD' ? undefined : out.body);
   });
-  await new Promise<void>((resolve, reject) => {
-    server.once('error', reject);
-    server.listen(0, '127.0.0.1', () => resolve());
-  });
-  const { port } = server.address() as AddressInfo;
-  return {
-    url: `http://127.0.0.1:${port}`,
-    kind,
-    close: () =>
-      new Promise<void>((resolve, reject) => {
-        server.close((e) => (e ? reject(e) : resolve()));
-        server.closeAllConnections();
-      }),
-  };
+  return { ...(await listenLocal(server)), kind };
 }
 
 /** Static files of `dir`, reachable under `prefix` (e.g. '/copies/a/'), nothing else. */
