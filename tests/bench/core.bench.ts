@@ -18,6 +18,7 @@ import { Rng } from '../../shared/rng.ts';
 import { Simulation } from '../../shared/simulate.ts';
 import type { Genome } from '../../shared/genome.ts';
 import type { Engine } from '../../shared/engine.ts';
+import { timeWorldStep } from './world-step-timer.ts';
 
 const { values } = parseArgs({
   options: { json: { type: 'boolean' }, build: { type: 'string' }, 'all-builds': { type: 'boolean' }, reps: { type: 'string' } },
@@ -46,20 +47,12 @@ async function measure(build: RapierBuild) {
   for (let rep = 0; rep < reps + 1; rep++) {
     for (const { genome } of set) {
       const sim = new Simulation(engine, genome, params);
-      // time Rapier's own step inside the same run
-      const world = (sim as unknown as { world: { step(): void } }).world;
-      const raw = world.step.bind(world);
-      let physics = 0;
-      world.step = () => {
-        const t = performance.now();
-        raw();
-        physics += performance.now() - t;
-      };
+      const physics = timeWorldStep(sim); // Rapier's own step inside the same run
       const t0 = performance.now();
       while (sim.step());
       const total = performance.now() - t0;
       if (rep > 0) { // the first pass warms the JIT
-        bareMs += physics;
+        bareMs += physics.ms();
         fullMs += total;
         steps += sim.stepIndex;
       }

@@ -11,31 +11,24 @@ import { evaluationParams } from '../../shared/params.ts';
 import { randomGenome } from '../../shared/random-genome.ts';
 import { Rng } from '../../shared/rng.ts';
 import { Simulation } from '../../shared/simulate.ts';
+import { timeWorldStep } from './world-step-timer.ts';
 
 const { values } = parseArgs({ options: { count: { type: 'string' } } });
 const count = Number(values.count ?? 8);
 const engine = await loadNodeEngine('simd-compat');
 const genomes = Array.from({ length: count }, (_, i) => randomGenome(Rng.from(4242, i), engine.kernel).genome);
 const params = evaluationParams({ sim: { rapierBuild: 'simd-compat' } });
-type World = { step(): void; integrationParameters: { numSolverIterations: number } };
 const result: Record<number, { micros: number; steps: number; flagged: number }> = {};
 for (let rep = 0; rep < 3; rep++) {
   for (const iterations of [4, 2, 1]) {
     const r = (result[iterations] ??= { micros: 0, steps: 0, flagged: 0 });
     for (const g of genomes) {
       const sim = new Simulation(engine, g, params);
-      const world = (sim as unknown as { world: World }).world;
-      world.integrationParameters.numSolverIterations = iterations;
-      const raw = world.step.bind(world);
-      let t = 0;
-      world.step = () => {
-        const a = performance.now();
-        raw();
-        t += performance.now() - a;
-      };
+      const timed = timeWorldStep(sim);
+      timed.world.integrationParameters.numSolverIterations = iterations;
       while (sim.step());
       if (rep > 0) { // the first pass warms the JIT
-        r.micros += t * 1000;
+        r.micros += timed.ms() * 1000;
         r.steps += sim.stepIndex;
         if (rep === 1 && sim.flags.length) r.flagged++;
       }
