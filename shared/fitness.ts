@@ -126,6 +126,11 @@ export class FitnessAccumulator {
     this.prevAng = new Float64Array(limbs.length * 3);
   }
 
+  /** z0, the head's height when scoring started. */
+  get headStart(): number {
+    return this.z0;
+  }
+
   /** The state at the end of the settle: z0 and P0 are read here. */
   prime(f: Frame): void {
     this.z0 = f.head[1];

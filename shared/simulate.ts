@@ -401,7 +401,7 @@ export class Simulation {
   }
 
   private checkUpright(): void {
-    const { z0 } = this.fitness.result();
+    const z0 = this.fitness.headStart;
     const floor = (1 - this.params.fitness.delta) * z0;
     if (this.head[1] < floor) {
       this.flag('fell', `the head ended at ${this.head[1].toFixed(3)} m, below the threshold ${floor.toFixed(3)} m (z0 ${z0.toFixed(3)} m)`);
