@@ -153,3 +153,28 @@ describe('adversarial genomes', () => {
     expect(stood).toBeGreaterThan(0);
   });
 });
+
+describe("falling against walking under the paper's own fitness", () => {
+  const load = (name: string) => {
+    const fx = JSON.parse(readFileSync(join(__dirname, `fixtures/${name}.json`), 'utf8'));
+    return { fx, genome: parseGenome(fx.genome), params: evaluationParamsSchema.parse(fx.evaluation) };
+  };
+
+  it('paper-b generation 10 scores the stepper (upright run) above the toppler (paper-b run): toppling is where the search stopped, not what the fitness prefers', () => {
+    const toppler = load('toppler');
+    const stepper = load('stepper');
+    // both fixtures are scored under the same parameters: paper-b's printed fitness at generation 10, mustEndUpright off
+    expect(stepper.params).toEqual(toppler.params);
+    expect(stepper.params.fitness.mustEndUpright).toBeUndefined();
+    const t = evaluate(e, toppler.genome, toppler.params);
+    const s = evaluate(e, stepper.genome, stepper.params);
+    expect(t.fitness).toBe(toppler.fx.archivedFitness);
+    // the stepper ends upright, so without the rule it scores exactly what the upright run archived
+    expect(s.fitness).toBe(stepper.fx.archivedFitness);
+    expect(s.flags).toEqual([]);
+    expect(s.gait.headAboveFraction).toBe(1);
+    expect(s.gait.distance).toBeGreaterThan(8);
+    expect(t.gait.headAboveFraction).toBeLessThan(0.2);
+    expect(s.fitness).toBeGreaterThan(1.4 * t.fitness);
+  });
+});
