@@ -15,6 +15,7 @@ import { Worker, parentPort } from 'node:worker_threads';
 import { scheduleFor } from '../shared/params.ts';
 import type { EvaluationResult } from '../shared/simulate.ts';
 import { type EvalJob, type EvalOutcome, type Evaluator, MAX_ATTEMPTS, failedResult } from './evaluator.ts';
+import { Batch } from './batch.ts';
 
 /** Worker → pool. The pool → worker message is the EvalJob itself; both are structured-cloned plain objects. */
 type FromWorker = { type: 'ready' } | { type: 'result'; result: EvaluationResult };
@@ -61,20 +62,10 @@ function bootstrap(script: URL): string {
   return `import(${JSON.stringify(TSX_API)}).then(({ register }) => { register(); return import(${JSON.stringify(script.href)}); });`;
 }
 
-/** One map() call. */
+/** One map() call: the shared bookkeeping, and how many of its jobs are not yet reported (or dropped). */
 interface Run {
-  onResult: (o: EvalOutcome) => void | Promise<void>;
-  /** Jobs not yet reported (or dropped). */
+  batch: Batch;
   outstanding: number;
-  /** The onResult calls, one after another. */
-  delivered: Promise<void>;
-  /** Aborted, broken or closed: no job of it starts any more. */
-  stopped: boolean;
-  /** Why map() will reject, if it will. */
-  error: { reason: unknown } | null;
-  /** onResult threw: it is not called again. */
-  quiet: boolean;
-  settle: () => void;
 }
 
 interface Task {
@@ -124,27 +115,14 @@ export class WorkerPool implements Evaluator {
   map(jobs: readonly EvalJob[], onResult: (o: EvalOutcome) => void | Promise<void>, signal?: AbortSignal): Promise<void> {
     if (this.closed) return Promise.reject(new Error('WorkerPool is closed'));
     if (!jobs.length || signal?.aborted) return Promise.resolve();
-    return new Promise<void>((resolve, reject) => {
-      const onAbort = () => this.stop(run);
-      const run: Run = {
-        onResult,
-        outstanding: jobs.length,
-        delivered: Promise.resolve(),
-        stopped: false,
-        error: null,
-        quiet: false,
-        settle: () => {
-          this.runs.delete(run);
-          signal?.removeEventListener('abort', onAbort);
-          if (run.error) reject(run.error.reason);
-          else resolve();
-        },
-      };
-      this.runs.add(run);
-      signal?.addEventListener('abort', onAbort, { once: true });
-      for (const job of jobs) this.queue.push({ job, run, failures: [] });
-      this.pump();
-    });
+    const run: Run = {
+      outstanding: jobs.length,
+      batch: new Batch(onResult, signal, { stop: () => this.dropQueued(run), settled: () => this.runs.delete(run) }),
+    };
+    this.runs.add(run);
+    for (const job of jobs) this.queue.push({ job, run, failures: [] });
+    this.pump();
+    return run.batch.promise;
   }
 
   async close(): Promise<void> {
@@ -153,8 +131,7 @@ export class WorkerPool implements Evaluator {
     for (const slot of this.slots) this.retire(slot);
     // Every job not yet reported is dropped with its worker, so every map() settles now.
     for (const run of this.runs) {
-      run.stopped = true;
-      run.error ??= { reason: new Error('WorkerPool closed') };
+      run.batch.abandon(new Error('WorkerPool closed'));
       this.drop(run, run.outstanding);
     }
     await Promise.all(this.exits);
@@ -203,7 +180,7 @@ export class WorkerPool implements Evaluator {
     const task = slot.task;
     if (task) {
       task.failures.push(`attempt ${task.failures.length + 1}: ${reason}`);
-      if (task.run.stopped) this.drop(task.run, 1);
+      if (task.run.batch.stopped) this.drop(task.run, 1);
       else if (task.failures.length < MAX_ATTEMPTS) this.queue.unshift(task);
       else this.report(task, { key: task.job.key, result: failedResult(task.job.params, task.failures.join('; ')), attempts: task.failures.length });
     }
@@ -221,21 +198,12 @@ export class WorkerPool implements Evaluator {
   }
 
   private report(task: Task, outcome: EvalOutcome): void {
-    const run = task.run;
-    run.delivered = run.delivered
-      .then(() => (run.quiet ? undefined : run.onResult(outcome)))
-      .catch((e: unknown) => {
-        run.quiet = true;
-        run.error ??= { reason: e };
-        this.stop(run);
-      });
-    this.drop(run, 1);
+    task.run.batch.deliver(outcome);
+    this.drop(task.run, 1);
   }
 
-  /** Ends a run early: its queued jobs are dropped; running ones finish and are reported, then map() settles. */
-  private stop(run: Run): void {
-    if (run.stopped) return;
-    run.stopped = true;
+  /** The run stopped: its queued jobs are dropped; running ones finish and are reported, then map() settles. */
+  private dropQueued(run: Run): void {
     const kept = this.queue.filter((t) => t.run !== run);
     const dropped = this.queue.length - kept.length;
     this.queue.splice(0, this.queue.length, ...kept);
@@ -246,6 +214,6 @@ export class WorkerPool implements Evaluator {
   private drop(run: Run, n: number): void {
     if (n === 0) return;
     run.outstanding -= n;
-    if (run.outstanding === 0) void run.delivered.then(run.settle);
+    if (run.outstanding === 0) run.batch.finish();
   }
 }

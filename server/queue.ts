@@ -22,6 +22,7 @@ import { hostname } from 'node:os';
 import { Queue, QueueEvents } from 'bullmq';
 import type { EvaluationResult } from '../shared/simulate.ts';
 import { type EvalJob, type EvalOutcome, type Evaluator, MAX_ATTEMPTS, failedResult } from './evaluator.ts';
+import { Batch } from './batch.ts';
 
 export const DEFAULT_QUEUE = 'upright';
 
@@ -111,19 +112,10 @@ export interface QueueEvaluatorOptions {
   onStatus?: (s: QueueStatus) => void;
 }
 
-/** One map() call. */
+/** One map() call: the shared bookkeeping, and its jobs not yet reported or dropped, by BullMQ job id. */
 interface Run {
-  /** Jobs not yet reported or dropped, by BullMQ job id. */
+  batch: Batch;
   jobs: Map<string, EvalJob>;
-  onResult: (o: EvalOutcome) => void | Promise<void>;
-  /** The onResult calls, one after another. */
-  delivered: Promise<void>;
-  /** Aborted, broken or closed: its waiting jobs are removed from the queue. */
-  stopped: boolean;
-  error: { reason: unknown } | null;
-  /** onResult threw: it is not called again. */
-  quiet: boolean;
-  settle: () => void;
 }
 
 async function withTimeout<T>(p: Promise<T>, ms: number, what: string): Promise<T> {
@@ -207,27 +199,15 @@ export class QueueEvaluator implements Evaluator {
   map(jobs: readonly EvalJob[], onResult: (o: EvalOutcome) => void | Promise<void>, signal?: AbortSignal): Promise<void> {
     if (this.closed) return Promise.reject(new Error('QueueEvaluator is closed'));
     if (!jobs.length || signal?.aborted) return Promise.resolve();
-    return new Promise<void>((resolve, reject) => {
-      const onAbort = () => this.stop(run);
-      const run: Run = {
-        // The same job given twice has one id, hence one evaluation and one report.
-        jobs: new Map(jobs.map((job) => [jobIdOf(job), job])),
-        onResult,
-        delivered: Promise.resolve(),
-        stopped: false,
-        error: null,
-        quiet: false,
-        settle: () => {
-          if (!this.runs.delete(run)) return;
-          signal?.removeEventListener('abort', onAbort);
-          if (run.error) reject(run.error.reason);
-          else resolve();
-        },
-      };
-      this.runs.add(run);
-      signal?.addEventListener('abort', onAbort, { once: true });
-      this.sweep(); // the first sweep enqueues the jobs (or finds them done)
-    });
+    const run: Run = {
+      // The same job given twice has one id, hence one evaluation and one report.
+      jobs: new Map(jobs.map((job) => [jobIdOf(job), job])),
+      // a stopped run's waiting jobs are removed by the next sweep
+      batch: new Batch(onResult, signal, { stop: () => this.sweep(), settled: () => this.runs.delete(run) }),
+    };
+    this.runs.add(run);
+    this.sweep(); // the first sweep enqueues the jobs (or finds them done)
+    return run.batch.promise;
   }
 
   async close(): Promise<void> {
@@ -236,10 +216,9 @@ export class QueueEvaluator implements Evaluator {
     clearInterval(this.timer);
     // Jobs left in the queue are still evaluated and kept: a resumed run finds them.
     for (const run of this.runs) {
-      run.stopped = true;
-      run.error ??= { reason: new Error('QueueEvaluator closed') };
+      run.batch.abandon(new Error('QueueEvaluator closed'));
       run.jobs.clear();
-      void run.delivered.then(run.settle);
+      run.batch.finish();
     }
     await Promise.allSettled([this.events.close(), this.queue.close()]);
   }
@@ -293,7 +272,7 @@ export class QueueEvaluator implements Evaluator {
       if (j && state === 'completed') return this.completed(id, j.returnvalue);
       if (j) return this.failed(id, j.failedReason);
     }
-    if (!run.stopped) {
+    if (!run.batch.stopped) {
       if (state === 'unknown') missing.set(id, job);
       return;
     }
@@ -334,31 +313,18 @@ export class QueueEvaluator implements Evaluator {
     for (const run of this.runs) {
       const job = run.jobs.get(id);
       if (!job) continue;
-      if (run.stopped) this.drop(run, id); // like the local pool: after an abort a failed job is not reported
+      if (run.batch.stopped) this.drop(run, id); // like the local pool: after an abort a failed job is not reported
       else this.report(run, id, { key: job.key, result: failedResult(job.params, `queue: ${reason}`), attempts: MAX_ATTEMPTS });
     }
   }
 
   private report(run: Run, id: string, outcome: EvalOutcome): void {
-    run.delivered = run.delivered
-      .then(() => (run.quiet ? undefined : run.onResult(outcome)))
-      .catch((e: unknown) => {
-        run.quiet = true;
-        run.error ??= { reason: e };
-        this.stop(run);
-      });
+    run.batch.deliver(outcome);
     this.drop(run, id);
   }
 
-  /** Ends a run early: the next sweep removes its waiting jobs; running ones finish and are reported, then map() settles. */
-  private stop(run: Run): void {
-    if (run.stopped) return;
-    run.stopped = true;
-    this.sweep();
-  }
-
   private drop(run: Run, id: string): void {
-    if (run.jobs.delete(id) && run.jobs.size === 0) void run.delivered.then(run.settle);
+    if (run.jobs.delete(id) && run.jobs.size === 0) run.batch.finish();
   }
 }
 
