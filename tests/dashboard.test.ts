@@ -8,7 +8,7 @@ import { join } from 'node:path';
 import type { Browser } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createServer, type UprightServer } from '../server/app.ts';
-import { buildClient } from '../server/build-client.ts';
+import { builtClient } from './helpers/client-build.ts';
 import { InlineEvaluator } from '../server/evaluator.ts';
 import { chromiumAvailable, collectPageErrors, launchChromium } from './helpers/browser.ts';
 import { call, tempDir, waitFor } from './helpers/server.ts';
@@ -18,8 +18,7 @@ let server: UprightServer;
 let browser: Browser;
 
 beforeAll(async () => {
-  const clientDir = join(tmp.dir, 'client');
-  await buildClient(clientDir);
+  const clientDir = await builtClient();
   server = await createServer({ db: join(tmp.dir, 'dashboard.db'), port: 0, evaluator: new InlineEvaluator(), clientDir });
   browser = await launchChromium();
 }, 180_000);

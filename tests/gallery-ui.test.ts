@@ -12,7 +12,7 @@ import type { Browser } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createServer, type UprightServer } from '../server/app.ts';
 import { Archive } from '../server/archive.ts';
-import { buildClient } from '../server/build-client.ts';
+import { builtClient } from './helpers/client-build.ts';
 import { InlineEvaluator } from '../server/evaluator.ts';
 import { evolve } from '../server/evolve.ts';
 import { buildGallery } from '../server/gallery.ts';
@@ -33,8 +33,7 @@ const unexpected = (errors: string[]) => errors.filter((e) => !/\/api\/runs\/\d+
 
 describe.skipIf(SKIP)('the gallery in the dashboard', () => {
   beforeAll(async () => {
-    const clientDir = join(tmp.dir, 'client');
-    const built = buildClient(clientDir);
+    const built = builtClient();
     const source = Archive.open(join(tmp.dir, 'source.db'));
     try {
       const a = source.createRun({ preset: 'quick', seed: 3, params: presetParams('quick', { population: 6, elite: 1, generations: 2 }) }).id;
@@ -46,7 +45,7 @@ describe.skipIf(SKIP)('the gallery in the dashboard', () => {
     } finally {
       source.close();
     }
-    await built;
+    const clientDir = await built;
     server = await createServer({ db: join(tmp.dir, 'app.db'), port: 0, evaluator: new InlineEvaluator(), clientDir, gallery: join(tmp.dir, 'gallery.json'), log: () => {} });
     browser = await launchWebGLChromium();
   }, 240_000);

@@ -10,7 +10,7 @@ import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createServer, type UprightServer } from '../server/app.ts';
 import { Archive } from '../server/archive.ts';
-import { buildClient } from '../server/build-client.ts';
+import { builtClient } from './helpers/client-build.ts';
 import { InlineEvaluator } from '../server/evaluator.ts';
 import { evolve } from '../server/evolve.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
@@ -52,7 +52,6 @@ async function open(path: string): Promise<{ page: Page; errors: string[] }> {
 
 beforeAll(async () => {
   const db = join(tmp.dir, 'genealogy.db');
-  const clientDir = join(tmp.dir, 'client');
   const makeRun = async () => {
     const archive = Archive.open(db);
     try {
@@ -67,7 +66,7 @@ beforeAll(async () => {
       archive.close();
     }
   };
-  await Promise.all([buildClient(clientDir), makeRun()]);
+  const [clientDir] = await Promise.all([builtClient(), makeRun()]);
   server = await createServer({ db, port: 0, clientDir, evaluator: new InlineEvaluator(), resume: false });
   base = server.url;
   if (chromiumAvailable()) browser = await launchChromium();

@@ -5,7 +5,7 @@
  * API, bad links and unknown ids show their message, the canvas shows the
  * creature, and scrubbing then playing on ends on the uninterrupted score.
  *
- * The client is built once (viewer entry only) with Vite into a temp folder;
+ * The client is the one build the browser tests share (helpers/client-build.ts);
  * the archive is a temp file with creatures evaluated here in Node.
  * Needs a Chromium ($CHROMIUM_PATH or /usr/bin/chromium); UPRIGHT_SKIP_BROWSER=1 skips.
  */
@@ -25,7 +25,7 @@ import { type EvaluationResult, evaluate } from '../shared/simulate.ts';
 import { collectPageErrors } from './helpers/browser.ts';
 import { engine as nodeEngine } from './helpers/engine.ts';
 import { gene, genome as makeGenome } from './helpers/genomes.ts';
-import { buildViewer } from './helpers/viewer-build.ts';
+import { builtClient } from './helpers/client-build.ts';
 import { countPixels, launchWebGLChromium, viewerState } from './helpers/viewer-browser.ts';
 import { type RunningServer, archiveServerKind, serveDirectory, startArchiveServer } from './helpers/viewer-server.ts';
 
@@ -52,8 +52,7 @@ describe.skipIf(SKIP)('creature viewer in Chromium', () => {
 
   beforeAll(async () => {
     tmp = mkdtempSync(join(tmpdir(), 'upright-viewer-'));
-    const clientDir = join(tmp, 'client');
-    const built = buildViewer(clientDir);
+    const built = builtClient();
 
     const engine = await nodeEngine();
     const evolution = presetParams('quick');
@@ -96,7 +95,7 @@ describe.skipIf(SKIP)('creature viewer in Chromium', () => {
     } finally {
       archive.close();
     }
-    await built;
+    const clientDir = await built;
     server = await startArchiveServer({ db: join(tmp, 'archive.db'), clientDir });
     statics = await serveDirectory(clientDir, STATIC_PREFIX);
     browser = await launchWebGLChromium();

@@ -24,7 +24,7 @@ import { evaluationParams } from '../../shared/params.ts';
 import { randomGenome } from '../../shared/random-genome.ts';
 import { Rng } from '../../shared/rng.ts';
 import { evaluate } from '../../shared/simulate.ts';
-import { buildViewer } from '../helpers/viewer-build.ts';
+import { buildClient } from '../../server/build-client.ts';
 import { launchWebGLChromium, viewerState } from '../helpers/viewer-browser.ts';
 import { serveDirectory } from '../helpers/viewer-server.ts';
 
@@ -55,7 +55,7 @@ for (let r = 0; r < reps; r++) {
 
 const tmp = mkdtempSync(join(tmpdir(), 'upright-viewer-bench-'));
 const clientDir = values.client ?? join(tmp, 'client');
-if (!values.client) await buildViewer(clientDir);
+if (!values.client) await buildClient(clientDir);
 const server = await serveDirectory(clientDir);
 const browser = await launchWebGLChromium();
 const url = `${server.url}/viewer.html#${encodeLinkFragment({ genome, evaluation: params, score: reference.fitness })}`;
