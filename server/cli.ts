@@ -18,7 +18,7 @@ import type { Evaluator } from './evaluator.ts';
 import { evolve } from './evolve.ts';
 import { progressPrinter } from './progress.ts';
 import { alifeCsv } from '../shared/genealogy.ts';
-import { PRESET_NAMES, PRESETS, type PresetName, applySettings, presetParams } from '../shared/evolution.ts';
+import { PRESET_NAMES, PRESETS, type PresetName, applySettings, evaluationParamsFor, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
 
 export const DEFAULT_DB = 'data/upright.db';
 
@@ -54,6 +54,9 @@ commands:
                                         one JSON line per creature, or the ALife phylogeny CSV
   report RUN_ID [--db PATH] [--out DIR] [--generation K]
                                         figures (PNG) and summary.json for docs/RESULTS.md, from the archive
+  trace CREATURE_ID [--db PATH] [--every SECONDS] [--json]
+                                        simulate an archived creature again and print its head's path and
+                                        height and its ground contacts every SECONDS (default 0.5)
   help                                  this text
 
 presets: ${PRESET_NAMES.map((p) => `${p} (${PRESETS[p].description})`).join('\n         ')}
@@ -347,6 +350,37 @@ async function cmdReport(args: string[]): Promise<void> {
   }
 }
 
+async function cmdTrace(args: string[]): Promise<void> {
+  const { values, positionals } = parseArgs({
+    args,
+    options: { db: { type: 'string' }, every: { type: 'string' }, json: { type: 'boolean' } },
+    allowPositionals: true,
+    strict: true,
+  });
+  if (positionals.length !== 1) throw new UsageError('trace takes one CREATURE_ID');
+  const id = intOption(positionals[0], 'CREATURE_ID', undefined, 1, Number.MAX_SAFE_INTEGER);
+  const every = values.every === undefined ? 0.5 : Number(values.every);
+  if (!Number.isFinite(every) || every <= 0 || every > 600) throw new UsageError(`--every must be a number of seconds in (0, 600], got "${values.every}"`);
+  const archive = openArchive(values.db);
+  try {
+    const c = archive.getCreature(id);
+    if (!c) throw new UsageError(`no creature ${id} in ${values.db ?? DEFAULT_DB}`);
+    const run = archive.getRun(c.runId)!;
+    const params = evaluationParamsFor(evolutionParamsSchema.parse(run.params), c.generation);
+    const { traceCreature, formatTrace } = await import('./trace.ts');
+    const trace = traceCreature(await loadNodeEngine(params.sim.rapierBuild), c.genome, params, every);
+    const replayed = trace.result.fitness === c.fitness ? 'replays its archived score exactly' : `MISMATCH: archived ${c.fitness}, replayed ${trace.result.fitness}`;
+    if (values.json) {
+      process.stdout.write(JSON.stringify({ id, runId: c.runId, generation: c.generation, fitness: c.fitness, replayed: trace.result.fitness, z0: trace.z0, summary: trace.summary, samples: trace.samples }) + '\n');
+    } else {
+      process.stdout.write(`creature ${id} (run ${c.runId}, generation ${c.generation}): fitness ${c.fitness}; ${replayed}\n${formatTrace(trace)}\n`);
+    }
+    if (trace.result.fitness !== c.fitness) process.exitCode = 1;
+  } finally {
+    archive.close();
+  }
+}
+
 /** `--from DB:RUN[:TITLE]`: the archive path runs up to the first `:RUN` (digits) that ends the spec or precedes the title. */
 function parseFromSpec(spec: string): { db: string; runId: number; title?: string } {
   const m = /^(.+?):(\d{1,15})(?::(.*))?$/s.exec(spec);
@@ -513,6 +547,8 @@ async function main(argv: string[]): Promise<void> {
       return cmdExport(rest);
     case 'gallery':
       return cmdGallery(rest);
+    case 'trace':
+      return cmdTrace(rest);
     case undefined:
     case 'help':
     case '--help':
