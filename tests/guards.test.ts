@@ -177,4 +177,15 @@ describe("falling against walking under the paper's own fitness", () => {
     expect(t.gait.headAboveFraction).toBeLessThan(0.2);
     expect(s.fitness).toBeGreaterThan(1.4 * t.fitness);
   });
+
+  it('and scores the tumbler (paper-b seed 2) far above both: bounding through the air with the head often high pays more than walking', () => {
+    const tumbler = load('tumbler');
+    expect(tumbler.params).toEqual(load('toppler').params);
+    const r = evaluate(e, tumbler.genome, tumbler.params);
+    expect(r.fitness).toBe(tumbler.fx.archivedFitness);
+    expect(r.fitness).toBeGreaterThan(5 * load('stepper').fx.archivedFitness);
+    // it ends with its head up, so the upright preset's rule does not stop it either
+    const strict = evaluate(e, tumbler.genome, { ...tumbler.params, fitness: { ...tumbler.params.fitness, mustEndUpright: true } });
+    expect(strict).toEqual(r);
+  });
 });

@@ -59,6 +59,15 @@ describe('traceCreature', () => {
     expect(text.split('\n')).toHaveLength(s.samples.length + 3);
     expect(text).toMatch(/^head above the threshold 100% of the time; airborne \d+%; torso turned over 0 times; head travelled 8\.\d\d m/);
   });
+
+  it('tells a tumbler: airborne most of the time, turning over again and again, its head counted whenever it bounds high', () => {
+    const { fx, genome, params } = fixture('tumbler');
+    const t = traceCreature(e, genome, params, 0.1);
+    expect(t.result.fitness).toBe(fx.archivedFitness);
+    expect(t.summary.airborne).toBeGreaterThan(0.7);
+    expect(t.summary.torsoFlips).toBeGreaterThanOrEqual(10);
+    expect(t.result.gait.headAboveFraction).toBeGreaterThan(0.5);
+  });
 });
 
 describe('upright trace', () => {
