@@ -1,0 +1,90 @@
+/**
+ * Energy audit of a creature's evaluation: does its mechanical energy ever
+ * rise faster than its motors could supply? `node --import tsx
+ * tests/bench/energy-audit.ts [FIXTURE...]` (default: the tumbler, stepper,
+ * toppler and catapult fixtures). Replays each with its archived parameters
+ * and, at every step, compares the change of kinetic (linear and rotational)
+ * plus potential energy with a generous bound on the motors' work,
+ * Σ_joints F_max·|ω_child − ω_parent|·dt (the motor acts on the hinge axis
+ * only, so its real work is at most this). Internal forces and ideal joints
+ * do no work and contacts without restitution only take energy away, so a
+ * step above the bound is energy from the solver: an exploit, not a gait.
+ */
+import { readFileSync } from 'node:fs';
+import { loadNodeEngine } from '../../server/node-engine.ts';
+import { parseGenome } from '../../shared/genome.ts';
+import { STATE_STRIDE } from '../../shared/kernel.ts';
+import { evaluationParamsSchema } from '../../shared/params.ts';
+import { Simulation } from '../../shared/simulate.ts';
+
+const fixtures = process.argv.slice(2);
+const files = fixtures.length ? fixtures : ['tumbler', 'stepper', 'toppler', 'catapult'].map((n) => new URL(`../fixtures/${n}.json`, import.meta.url).pathname);
+
+/** v rotated by the inverse of the unit quaternion (x, y, z, w) at q[o..o+3]. */
+function unrotate(q: ArrayLike<number>, o: number, v: readonly number[]): number[] {
+  const x = -q[o], y = -q[o + 1], z = -q[o + 2], w = q[o + 3];
+  const tx = 2 * (y * v[2] - z * v[1]), ty = 2 * (z * v[0] - x * v[2]), tz = 2 * (x * v[1] - y * v[0]);
+  return [v[0] + w * tx + (y * tz - z * ty), v[1] + w * ty + (z * tx - x * tz), v[2] + w * tz + (x * ty - y * tx)];
+}
+
+for (const file of files) {
+  const fx = JSON.parse(readFileSync(file, 'utf8'));
+  const params = evaluationParamsSchema.parse(fx.evaluation);
+  const sim = new Simulation(await loadNodeEngine(params.sim.rapierBuild), parseGenome(fx.genome), params);
+  const { gravity, dt, maxMotorForce } = params.sim;
+  const limbs = sim.body.limbs;
+  const s = sim.state;
+  const energy = () => {
+    let e = 0;
+    limbs.forEach((_, i) => {
+      const o = i * STATE_STRIDE;
+      const { mass, inertia } = sim.masses[i];
+      const w = unrotate(s, o + 3, [s[o + 10], s[o + 11], s[o + 12]]); // angular velocity in the box's own (principal) frame
+      e += 0.5 * mass * (s[o + 7] ** 2 + s[o + 8] ** 2 + s[o + 9] ** 2);
+      e += 0.5 * (inertia[0] * w[0] ** 2 + inertia[1] * w[1] ** 2 + inertia[2] * w[2] ** 2);
+      e += mass * gravity * s[o + 1];
+    });
+    return e;
+  };
+  const motorBound = () => {
+    let work = 0;
+    limbs.forEach((l, i) => {
+      if (l.parent < 0) return;
+      const o = i * STATE_STRIDE, p = l.parent * STATE_STRIDE;
+      work += maxMotorForce * Math.hypot(s[o + 10] - s[p + 10], s[o + 11] - s[p + 11], s[o + 12] - s[p + 12]) * dt;
+    });
+    return work;
+  };
+  let e = energy(), gained = 0, over = 0, excess = 0, worst = 0, worstAt = 0, steps = 0;
+  for (;;) {
+    const before = motorBound();
+    if (!sim.step()) break;
+    const next = energy();
+    const d = next - e - Math.max(before, motorBound());
+    gained += Math.max(0, next - e);
+    if (d > 1e-9) {
+      over++;
+      excess += d;
+      if (d > worst) [worst, worstAt] = [d, sim.simSeconds];
+    }
+    e = next;
+    steps++;
+  }
+  const r = sim.result();
+  sim.dispose();
+  const mass = sim.masses.reduce((a, m) => a + m.mass, 0);
+  console.log(
+    JSON.stringify({
+      fixture: file.split('/').pop(),
+      fitness: r.fitness,
+      flags: r.flags,
+      steps,
+      massKg: +mass.toFixed(2),
+      energyGainedJ: +gained.toFixed(1),
+      stepsAboveMotorBound: over,
+      excessJ: +excess.toFixed(3),
+      worstStepJ: +worst.toFixed(3),
+      worstAtSeconds: +worstAt.toFixed(2),
+    }),
+  );
+}
