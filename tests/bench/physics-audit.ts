@@ -1,7 +1,6 @@
 /**
- * Energy audit of a creature's evaluation: does its mechanical energy ever
- * rise faster than its motors could supply? `node --import tsx
- * tests/bench/energy-audit.ts [FIXTURE...]` (default: the tumbler, stepper,
+ * How close a creature lives to the physics' limits. `node --import tsx
+ * tests/bench/physics-audit.ts [FIXTURE...]` (default: the tumbler, stepper,
  * toppler and catapult fixtures). Replays each with its archived parameters
  * and, at every step, compares the change of kinetic (linear and rotational)
  * plus potential energy with a generous bound on the motors' work,
@@ -9,6 +8,9 @@
  * only, so its real work is at most this). Internal forces and ideal joints
  * do no work and contacts without restitution only take energy away, so a
  * step above the bound is energy from the solver: an exploit, not a gait.
+ * Also the fastest spin of any limb, the share of steps with two limbs more
+ * than 2 cm inside each other, and the worst hinge twist, beside the guards'
+ * limits (maxAngularSpeed, maxPenetration, maxJointTwist).
  */
 import { readFileSync } from 'node:fs';
 import { loadNodeEngine } from '../../server/node-engine.ts';
@@ -56,9 +58,13 @@ for (const file of files) {
     return work;
   };
   let e = energy(), gained = 0, over = 0, excess = 0, worst = 0, worstAt = 0, steps = 0;
+  let spin = 0, deep = 0, twist = 0;
   for (;;) {
     const before = motorBound();
     if (!sim.step()) break;
+    limbs.forEach((_, i) => (spin = Math.max(spin, Math.hypot(s[i * STATE_STRIDE + 10], s[i * STATE_STRIDE + 11], s[i * STATE_STRIDE + 12]))));
+    if (sim.maxPenetration() > 0.02) deep++;
+    twist = Math.max(twist, sim.jointError().twist);
     const next = energy();
     const d = next - e - Math.max(before, motorBound());
     gained += Math.max(0, next - e);
@@ -85,6 +91,11 @@ for (const file of files) {
       excessJ: +excess.toFixed(3),
       worstStepJ: +worst.toFixed(3),
       worstAtSeconds: +worstAt.toFixed(2),
+      fastestSpinRadPerS: +spin.toFixed(1),
+      guardSpin: params.sim.maxAngularSpeed,
+      stepsOver2cmInside: +(deep / steps).toFixed(3),
+      worstTwist: +twist.toFixed(3),
+      guardTwist: params.sim.maxJointTwist ?? null,
     }),
   );
 }
