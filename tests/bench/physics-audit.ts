@@ -1,7 +1,8 @@
 /**
  * How close a creature lives to the physics' limits. `node --import tsx
  * tests/bench/physics-audit.ts [FIXTURE...]` (default: the tumbler, stepper,
- * toppler and catapult fixtures). Replays each with its archived parameters
+ * toppler and catapult fixtures), or `--random N` for N random creatures
+ * (seed 4242) under generation 0's default parameters, summarised. Replays each with its archived parameters
  * and, at every step, compares the change of kinetic (linear and rotational)
  * plus potential energy with a generous bound on the motors' work,
  * Σ_joints F_max·|ω_child − ω_parent|·dt (the motor acts on the hinge axis
@@ -14,13 +15,13 @@
  */
 import { readFileSync } from 'node:fs';
 import { loadNodeEngine } from '../../server/node-engine.ts';
-import { parseGenome } from '../../shared/genome.ts';
+import type { Engine } from '../../shared/engine.ts';
+import { type Genome, parseGenome } from '../../shared/genome.ts';
 import { STATE_STRIDE } from '../../shared/kernel.ts';
-import { evaluationParamsSchema } from '../../shared/params.ts';
+import { type EvaluationParams, evaluationParams, evaluationParamsSchema } from '../../shared/params.ts';
+import { randomGenome } from '../../shared/random-genome.ts';
+import { Rng } from '../../shared/rng.ts';
 import { Simulation } from '../../shared/simulate.ts';
-
-const fixtures = process.argv.slice(2);
-const files = fixtures.length ? fixtures : ['tumbler', 'stepper', 'toppler', 'catapult'].map((n) => new URL(`../fixtures/${n}.json`, import.meta.url).pathname);
 
 /** v rotated by the inverse of the unit quaternion (x, y, z, w) at q[o..o+3]. */
 function unrotate(q: ArrayLike<number>, o: number, v: readonly number[]): number[] {
@@ -29,10 +30,8 @@ function unrotate(q: ArrayLike<number>, o: number, v: readonly number[]): number
   return [v[0] + w * tx + (y * tz - z * ty), v[1] + w * ty + (z * tx - x * tz), v[2] + w * tz + (x * ty - y * tx)];
 }
 
-for (const file of files) {
-  const fx = JSON.parse(readFileSync(file, 'utf8'));
-  const params = evaluationParamsSchema.parse(fx.evaluation);
-  const sim = new Simulation(await loadNodeEngine(params.sim.rapierBuild), parseGenome(fx.genome), params);
+function audit(engine: Engine, genome: Genome, params: EvaluationParams) {
+  const sim = new Simulation(engine, genome, params);
   const { gravity, dt, maxMotorForce } = params.sim;
   const limbs = sim.body.limbs;
   const s = sim.state;
@@ -79,9 +78,7 @@ for (const file of files) {
   const r = sim.result();
   sim.dispose();
   const mass = sim.masses.reduce((a, m) => a + m.mass, 0);
-  console.log(
-    JSON.stringify({
-      fixture: file.split('/').pop(),
+  return {
       fitness: r.fitness,
       flags: r.flags,
       steps,
@@ -96,6 +93,32 @@ for (const file of files) {
       stepsOver2cmInside: +(deep / steps).toFixed(3),
       worstTwist: +twist.toFixed(3),
       guardTwist: params.sim.maxJointTwist ?? null,
+  };
+}
+
+const args = process.argv.slice(2);
+if (args[0] === '--random') {
+  const n = Number(args[1] ?? 200);
+  const params = evaluationParams({});
+  const engine = await loadNodeEngine(params.sim.rapierBuild);
+  const rows = Array.from({ length: n }, (_, i) => audit(engine, randomGenome(Rng.from(4242, 0, i), engine.kernel).genome, params));
+  const over = rows.filter((r) => r.stepsAboveMotorBound > 0);
+  console.log(
+    JSON.stringify({
+      random: n,
+      flaggedByGuards: rows.filter((r) => r.flags.length).length,
+      aboveMotorBound: over.length,
+      ofThemFlagged: over.filter((r) => r.flags.length).length,
+      worstStepJ: over.map((r) => r.worstStepJ),
+      over2cmInsideMedian: rows.map((r) => r.stepsOver2cmInside).sort((a, b) => a - b)[n >> 1],
     }),
   );
+} else {
+  const files = args.length ? args : ['tumbler', 'stepper', 'toppler', 'catapult'].map((f) => new URL(`../fixtures/${f}.json`, import.meta.url).pathname);
+  for (const file of files) {
+    const fx = JSON.parse(readFileSync(file, 'utf8'));
+    const params = evaluationParamsSchema.parse(fx.evaluation);
+    const engine = await loadNodeEngine(params.sim.rapierBuild);
+    console.log(JSON.stringify({ fixture: file.split('/').pop(), ...audit(engine, parseGenome(fx.genome), params) }));
+  }
 }
