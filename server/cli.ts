@@ -18,6 +18,7 @@ import type { Evaluator } from './evaluator.ts';
 import { evolve } from './evolve.ts';
 import { progressPrinter } from './progress.ts';
 import { alifeCsv } from '../shared/genealogy.ts';
+import type { GalleryRun } from '../shared/gallery.ts';
 import { PRESET_NAMES, PRESETS, type PresetName, applySettings, evaluationParamsFor, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
 
 export const DEFAULT_DB = 'data/upright.db';
@@ -43,11 +44,11 @@ commands:
                                         serve the dashboard and API (default http://127.0.0.1:3000);
                                         builds the client first when it is missing or stale; imports
                                         public/gallery.json.gz into an empty archive on its first start
-  gallery --from DB:RUN[:TITLE]... [--description TEXT]... [--top K] [--out FILE]
+  gallery --from DB:RUN[:TITLE]... [--description TEXT]... [--top K] [--keep FILE] [--out FILE]
                                         write a gallery file (default public/gallery.json.gz; gzip when FILE ends in .gz): per run its
                                         parameters, statistics, the best creature of each generation and
                                         the K (default 5) best distinct scores of the last, with all
-                                        their ancestors
+                                        their ancestors; --keep: the runs of that gallery file first, as they are
   gallery --import FILE [--db PATH]     add a gallery file's runs to an archive now
   runs [--db PATH] [--json]             list runs
   export RUN_ID [--db PATH] [--format jsonl|alife]
@@ -402,18 +403,19 @@ async function cmdGallery(args: string[]): Promise<void> {
       out: { type: 'string' },
       import: { type: 'string' },
       db: { type: 'string' },
+      keep: { type: 'string' },
     },
     allowPositionals: true,
     strict: true,
   });
   if (positionals.length) throw new UsageError(`gallery takes no positional arguments (got "${positionals[0]}"): name runs with --from DB:RUN`);
-  const { DEFAULT_GALLERY, buildGalleryRun, encodeGalleryFile, galleryOf, importGalleryFile } = await import('./gallery.ts');
+  const { DEFAULT_GALLERY, buildGalleryRun, encodeGalleryFile, galleryOf, importGalleryFile, readGallery } = await import('./gallery.ts');
   const { GalleryError } = await import('../shared/gallery.ts');
   const toUsage = (e: unknown) => (e instanceof GalleryError ? new UsageError(e.message) : e);
 
   if (values.import !== undefined) {
-    if (values.from || values.description || values.top !== undefined || values.out !== undefined) {
-      throw new UsageError('--import adds a gallery file to the archive --db: it takes no --from, --description, --top or --out');
+    if (values.from || values.description || values.top !== undefined || values.out !== undefined || values.keep !== undefined) {
+      throw new UsageError('--import adds a gallery file to the archive --db: it takes no --from, --description, --top, --keep or --out');
     }
     if (!existsSync(values.import)) throw new UsageError(`no gallery file at ${values.import}`);
     const archive = openArchive(values.db);
@@ -444,6 +446,15 @@ async function cmdGallery(args: string[]): Promise<void> {
   }
   const top = intOption(values.top, 'top', 5, 0, 1000);
   const out = values.out ?? DEFAULT_GALLERY;
+  let kept: GalleryRun[] = [];
+  if (values.keep !== undefined) {
+    if (!existsSync(values.keep)) throw new UsageError(`--keep ${values.keep}: no gallery file there`);
+    try {
+      kept = readGallery(values.keep).gallery.runs;
+    } catch (e) {
+      throw e instanceof GalleryError ? new UsageError(`--keep ${values.keep}: ${e.message}`) : e;
+    }
+  }
 
   const runs = [];
   for (const [i, s] of specs.entries()) {
@@ -465,7 +476,7 @@ async function cmdGallery(args: string[]): Promise<void> {
   }
   let gallery;
   try {
-    gallery = galleryOf(runs.map((r) => r.run));
+    gallery = galleryOf([...kept, ...runs.map((r) => r.run)]);
   } catch (e) {
     throw toUsage(e);
   }
@@ -481,6 +492,7 @@ async function cmdGallery(args: string[]): Promise<void> {
     bytes: bytes.length,
     jsonBytes: Buffer.byteLength(text),
     creatures: gallery.runs.reduce((n, r) => n + r.creatures.length, 0),
+    kept: kept.map((r) => r.title),
     runs: runs.map(({ run, db, last }) => ({
       title: run.title,
       from: `${db}:${run.source.runId}`,

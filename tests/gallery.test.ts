@@ -573,6 +573,21 @@ describe('./bin/upright gallery', () => {
     }
   });
 
+  it('--keep puts the runs of an existing gallery file first, exactly as they were', () => {
+    const first = join(dir, 'cli', 'first.json.gz');
+    expect(cli(['--from', `${SRC}:${plainRun}:First`, '--top', String(TOP), '--out', first]).code).toBe(0);
+    const both = join(dir, 'cli', 'both.json');
+    const r = cli(['--keep', first, '--from', `${SRC}:${screenedRun}:Second`, '--top', String(TOP), '--out', both]);
+    expect(r.err).toBe('');
+    expect(r.code).toBe(0);
+    expect(JSON.parse(r.out)).toMatchObject({ kept: ['First'], runs: [{ title: 'Second' }] });
+    const kept = readGallery(first).gallery.runs[0];
+    const g = readGallery(both).gallery;
+    expect(g.runs.map((x) => x.title)).toEqual(['First', 'Second']);
+    expect(g.runs[0]).toEqual(kept);
+    expect(g.runs[1].creatures).toEqual(gallery.runs[1].creatures);
+  });
+
   it('rejects bad input with a message and exit code 2', async () => {
     const bad = join(dir, 'bad.json');
     writeFileSync(bad, '[]');
@@ -590,6 +605,9 @@ describe('./bin/upright gallery', () => {
       [['--import', join(dir, 'absent.json')], /no gallery file at/],
       [['--import', bad, '--db', fresh('cli-bad')], /invalid gallery: \(gallery\): expected object/],
       [['--import', galleryFile, '--from', `${SRC}:1`], /takes no --from/],
+      [['--import', galleryFile, '--keep', galleryFile], /takes no --from, --description, --top, --keep/],
+      [['--from', `${SRC}:1`, '--keep', join(dir, 'absent.json')], /--keep .*absent\.json: no gallery file there/],
+      [['--from', `${SRC}:1`, '--keep', bad], /--keep .*bad\.json: invalid gallery/],
       [['stray'], /no positional arguments/],
     ];
     const results = await Promise.all(cases.map(([args]) => cliAsync(args)));
