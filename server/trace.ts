@@ -10,6 +10,7 @@ import type { Genome } from '../shared/genome.ts';
 import type { EvaluationParams } from '../shared/params.ts';
 import { type EvaluationResult, Simulation } from '../shared/simulate.ts';
 import { STATE_STRIDE } from '../shared/kernel.ts';
+import { headThreshold } from '../shared/fitness.ts';
 
 export interface TraceSample {
   /** Simulated seconds. */
@@ -55,7 +56,6 @@ export function traceCreature(engine: Engine, genome: Genome, params: Evaluation
   const sim = new Simulation(engine, genome, params);
   try {
     const every = Math.max(1, Math.round(everySeconds / params.sim.dt));
-    const floorRatio = 1 - params.fitness.delta;
     const types = sim.body.limbs.map((l) => l.type);
     const headAt = (): [number, number, number] => {
       const o = sim.headIndex * STATE_STRIDE;
@@ -78,7 +78,9 @@ export function traceCreature(engine: Engine, genome: Genome, params: Evaluation
       });
       const ratio = head[1] / z0;
       const speed = last ? Math.hypot(head[0] - last[0], head[2] - last[2]) / (every * params.sim.dt) : 0;
-      samples.push({ t: sim.simSeconds, head, heightRatio: ratio, counted: ratio >= floorRatio, limbsOnGround, bodyOnGround, speed });
+      // counted exactly as the fitness counts it (a zero height is never counted: z0 > 0)
+      const counted = headThreshold(head[1], z0, params.fitness.delta) > 0;
+      samples.push({ t: sim.simSeconds, head, heightRatio: ratio, counted, limbsOnGround, bodyOnGround, speed });
       last = head;
     };
     do {
