@@ -41,8 +41,14 @@ export function damageShade(d: number): number {
 }
 
 const CAMERA_OFFSET = new THREE.Vector3(1.5, 0.9, 1.9);
-/** Fraction of the way the camera closes on the creature each frame (smooths scrub jumps). */
+/**
+ * Fraction of the way the camera closes on the creature per 1/60 s of wall
+ * time (smooths scrub jumps). By time, not per frame: at a software
+ * renderer's few frames a second a fast creature would otherwise outrun it.
+ */
 const FOLLOW = 0.12;
+/** Most wall time (ms) one frame catches up on: the first frame after a pause still glides to a scrubbed pose, not jumps. */
+const FOLLOW_MAX_GAP_MS = 100;
 
 export class CreatureScene {
   readonly renderer: THREE.WebGLRenderer;
@@ -63,6 +69,8 @@ export class CreatureScene {
   private readonly focus = new THREE.Vector3();
   private readonly masses: number[];
   private placed = false;
+  /** Wall time of the last camera move (ms), for the follow rate. */
+  private followedAt = 0;
   private following = false;
   private resized = true;
   private readonly resizeObserver: ResizeObserver;
@@ -214,9 +222,14 @@ export class CreatureScene {
       // more than the radius: room for the creature to sprawl or fall without leaving the view
       const size = Math.max(0.6, 1.4 * this.extent(c));
       this.camera.position.copy(c).addScaledVector(CAMERA_OFFSET, size);
+      this.followedAt = performance.now();
     } else {
-      const d = this.tmpV.copy(c).sub(this.focus).multiplyScalar(FOLLOW);
-      this.following = d.lengthSq() > 1e-10; // still closing in by more than 10 µm a frame
+      const now = performance.now();
+      const frames = Math.min(now - this.followedAt, FOLLOW_MAX_GAP_MS) / (1000 / 60);
+      this.followedAt = now;
+      const d = this.tmpV.copy(c).sub(this.focus);
+      this.following = d.lengthSq() > 1e-8; // still more than 0.1 mm to close: keep drawing
+      d.multiplyScalar(1 - (1 - FOLLOW) ** frames);
       this.focus.add(d);
       this.controls.target.add(d);
       this.camera.position.add(d);
