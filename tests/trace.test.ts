@@ -68,6 +68,16 @@ describe('traceCreature', () => {
     expect(t.summary.torsoFlips).toBeGreaterThanOrEqual(10);
     expect(t.result.gait.headAboveFraction).toBeGreaterThan(0.5);
   });
+
+  it("tells a hopper from the tumbler: as much in the air, but its torso never turns over", () => {
+    const { fx, genome, params } = fixture('hopper');
+    const t = traceCreature(e, genome, params, 1);
+    expect(t.result.fitness).toBe(fx.archivedFitness);
+    expect(t.summary.airborne).toBeGreaterThan(0.7);
+    expect(t.summary.torsoFlips).toBe(0);
+    expect(t.result.gait.headAboveFraction).toBeGreaterThan(0.5);
+    expect(t.result.gait.distance).toBeGreaterThan(30);
+  });
 });
 
 describe('upright trace', () => {
