@@ -9,8 +9,8 @@ import type { Engine } from '../shared/engine.ts';
 import type { Genome } from '../shared/genome.ts';
 import type { EvaluationParams } from '../shared/params.ts';
 import { type EvaluationResult, Simulation } from '../shared/simulate.ts';
-import { STATE_STRIDE } from '../shared/kernel.ts';
 import { headThreshold } from '../shared/fitness.ts';
+import { type Vec3, qconj, rotate } from '../shared/geometry.ts';
 
 export interface TraceSample {
   /** Simulated seconds. */
@@ -44,28 +44,17 @@ export interface Trace {
   result: EvaluationResult;
 }
 
-/** v rotated by the unit quaternion (x, y, z, w) at q[o..o+3]; conjugate: by its inverse. */
-function rotate(q: ArrayLike<number>, o: number, v: readonly number[], conjugate = false): [number, number, number] {
-  const s = conjugate ? -1 : 1;
-  const x = s * q[o], y = s * q[o + 1], z = s * q[o + 2], w = q[o + 3];
-  const tx = 2 * (y * v[2] - z * v[1]), ty = 2 * (z * v[0] - x * v[2]), tz = 2 * (x * v[1] - y * v[0]);
-  return [v[0] + w * tx + (y * tz - z * ty), v[1] + w * ty + (z * tx - x * tz), v[2] + w * tz + (x * ty - y * tx)];
-}
-
 export function traceCreature(engine: Engine, genome: Genome, params: EvaluationParams, everySeconds: number): Trace {
   const sim = new Simulation(engine, genome, params);
   try {
     const every = Math.max(1, Math.round(everySeconds / params.sim.dt));
     const types = sim.body.limbs.map((l) => l.type);
-    const headAt = (): [number, number, number] => {
-      const o = sim.headIndex * STATE_STRIDE;
-      return [sim.state[o], sim.state[o + 1], sim.state[o + 2]];
-    };
+    const headAt = () => sim.box(sim.headIndex).center;
     const samples: TraceSample[] = [];
     let z0 = NaN;
-    let last: [number, number, number] | null = null;
+    let last: Vec3 | null = null;
     let scored = 0, airborne = 0, flips = 0;
-    let up: readonly number[] = [0, 1, 0]; // the torso's starting up axis, in its own frame
+    let up: Vec3 = [0, 1, 0]; // the torso's starting up axis, in its own frame
     let upright = true;
     const sample = () => {
       const head = headAt();
@@ -87,7 +76,7 @@ export function traceCreature(engine: Engine, genome: Genome, params: Evaluation
       if (sim.stepIndex > sim.settleSteps) {
         scored++;
         if (sim.touching.every((on) => !on)) airborne++;
-        const height = rotate(sim.state, 3, up)[1];
+        const height = rotate(sim.box(0).rotation, up)[1];
         if (upright ? height < -0.5 : height > 0.5) {
           flips++;
           upright = !upright;
@@ -95,7 +84,7 @@ export function traceCreature(engine: Engine, genome: Genome, params: Evaluation
       }
       if (sim.stepIndex === sim.settleSteps) {
         z0 = headAt()[1];
-        up = rotate(sim.state, 3, [0, 1, 0], true);
+        up = rotate(qconj(sim.box(0).rotation), [0, 1, 0]);
         sample();
       } else if (sim.stepIndex > sim.settleSteps && (sim.stepIndex - sim.settleSteps) % every === 0) sample();
     } while (sim.step());

@@ -17,18 +17,12 @@ import { readFileSync } from 'node:fs';
 import { loadNodeEngine } from '../../server/node-engine.ts';
 import type { Engine } from '../../shared/engine.ts';
 import { type Genome, parseGenome } from '../../shared/genome.ts';
+import { qconj, rotate } from '../../shared/geometry.ts';
 import { STATE_STRIDE } from '../../shared/kernel.ts';
 import { type EvaluationParams, evaluationParams, evaluationParamsSchema } from '../../shared/params.ts';
 import { randomGenome } from '../../shared/random-genome.ts';
 import { Rng } from '../../shared/rng.ts';
 import { Simulation } from '../../shared/simulate.ts';
-
-/** v rotated by the inverse of the unit quaternion (x, y, z, w) at q[o..o+3]. */
-function unrotate(q: ArrayLike<number>, o: number, v: readonly number[]): number[] {
-  const x = -q[o], y = -q[o + 1], z = -q[o + 2], w = q[o + 3];
-  const tx = 2 * (y * v[2] - z * v[1]), ty = 2 * (z * v[0] - x * v[2]), tz = 2 * (x * v[1] - y * v[0]);
-  return [v[0] + w * tx + (y * tz - z * ty), v[1] + w * ty + (z * tx - x * tz), v[2] + w * tz + (x * ty - y * tx)];
-}
 
 function audit(engine: Engine, genome: Genome, params: EvaluationParams) {
   const sim = new Simulation(engine, genome, params);
@@ -40,7 +34,7 @@ function audit(engine: Engine, genome: Genome, params: EvaluationParams) {
     limbs.forEach((_, i) => {
       const o = i * STATE_STRIDE;
       const { mass, inertia } = sim.masses[i];
-      const w = unrotate(s, o + 3, [s[o + 10], s[o + 11], s[o + 12]]); // angular velocity in the box's own (principal) frame
+      const w = rotate(qconj(sim.box(i).rotation), [s[o + 10], s[o + 11], s[o + 12]]); // angular velocity in the box's own (principal) frame
       e += 0.5 * mass * (s[o + 7] ** 2 + s[o + 8] ** 2 + s[o + 9] ** 2);
       e += 0.5 * (inertia[0] * w[0] ** 2 + inertia[1] * w[1] ** 2 + inertia[2] * w[2] ** 2);
       e += mass * gravity * s[o + 1];
