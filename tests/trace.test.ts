@@ -27,6 +27,14 @@ const fixture = (name: string) => {
   return { fx, genome: parseGenome(fx.genome), params: evaluationParamsSchema.parse(fx.evaluation) };
 };
 
+/** The fixture's trace, sampled every `every` s, after checking it replays the archived score. */
+const traced = (name: string, every: number) => {
+  const { fx, genome, params } = fixture(name);
+  const t = traceCreature(e, genome, params, every);
+  expect(t.result.fitness).toBe(fx.archivedFitness);
+  return t;
+};
+
 describe('traceCreature', () => {
   it('replays the creature bit for bit and samples it from the start of scoring to its last step', () => {
     const { fx, genome, params } = fixture('stepper');
@@ -44,10 +52,8 @@ describe('traceCreature', () => {
   });
 
   it("tells the stepper from the toppler: the stepper's head stays counted and it stands on its limbs; the toppler lies down", () => {
-    const stepper = fixture('stepper');
-    const toppler = fixture('toppler');
-    const s = traceCreature(e, stepper.genome, stepper.params, 0.1);
-    const t = traceCreature(e, toppler.genome, toppler.params, 0.1);
+    const s = traced('stepper', 0.1);
+    const t = traced('toppler', 0.1);
     expect(s.samples.every((x) => x.counted)).toBe(true);
     expect(s.summary.airborne).toBeLessThan(0.5); // it hops, but is on the ground most of the time
     expect(s.summary.torsoFlips).toBe(0);
@@ -61,18 +67,14 @@ describe('traceCreature', () => {
   });
 
   it('tells a tumbler: airborne most of the time, turning over again and again, its head counted whenever it bounds high', () => {
-    const { fx, genome, params } = fixture('tumbler');
-    const t = traceCreature(e, genome, params, 0.1);
-    expect(t.result.fitness).toBe(fx.archivedFitness);
+    const t = traced('tumbler', 0.1);
     expect(t.summary.airborne).toBeGreaterThan(0.7);
     expect(t.summary.torsoFlips).toBeGreaterThanOrEqual(10);
     expect(t.result.gait.headAboveFraction).toBeGreaterThan(0.5);
   });
 
   it("tells a hopper from the tumbler: as much in the air, but its torso never turns over", () => {
-    const { fx, genome, params } = fixture('hopper');
-    const t = traceCreature(e, genome, params, 1);
-    expect(t.result.fitness).toBe(fx.archivedFitness);
+    const t = traced('hopper', 1);
     expect(t.summary.airborne).toBeGreaterThan(0.7);
     expect(t.summary.torsoFlips).toBe(0);
     expect(t.result.gait.headAboveFraction).toBeGreaterThan(0.5);
