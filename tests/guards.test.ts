@@ -10,10 +10,7 @@ import { randomGenome } from '../shared/random-genome.ts';
 import { Rng } from '../shared/rng.ts';
 import type { Connection, Genome } from '../shared/genome.ts';
 import { engine } from './helpers/engine.ts';
-import { readFileSync } from 'node:fs';
-import { join } from 'node:path';
-import { parseGenome } from '../shared/genome.ts';
-import { evaluationParamsSchema } from '../shared/params.ts';
+import { loadFixture } from './helpers/fixtures.ts';
 import { SIDE, TOP, gene, genome, quadruped } from './helpers/genomes.ts';
 
 let e: Engine;
@@ -101,9 +98,7 @@ describe('adversarial genomes', () => {
   });
 
   it('a hinge that comes apart is flagged: the catapult evolution found in paper-b scores 0, not 198', () => {
-    const fx = JSON.parse(readFileSync(join(__dirname, 'fixtures/catapult.json'), 'utf8'));
-    const genome = parseGenome(fx.genome);
-    const archived = evaluationParamsSchema.parse(fx.evaluation);
+    const { fx, genome, params: archived } = loadFixture('catapult');
     // as archived (before the guard existed) it replays to the same exploit score...
     const unguarded = evaluate(e, genome, archived);
     expect(unguarded.fitness).toBe(fx.archivedFitness);
@@ -118,9 +113,7 @@ describe('adversarial genomes', () => {
   });
 
   it('with mustEndUpright, a creature that falls and stays down scores 0, flagged fell: the toppler evolution found', () => {
-    const fx = JSON.parse(readFileSync(join(__dirname, 'fixtures/toppler.json'), 'utf8'));
-    const genome = parseGenome(fx.genome);
-    const archived = evaluationParamsSchema.parse(fx.evaluation);
+    const { fx, genome, params: archived } = loadFixture('toppler');
     const plain = evaluate(e, genome, archived);
     expect(plain.fitness).toBe(fx.archivedFitness); // it replays as archived
     expect(plain.gait.headAboveFraction).toBeLessThan(0.2);
@@ -155,14 +148,10 @@ describe('adversarial genomes', () => {
 });
 
 describe("falling against walking under the paper's own fitness", () => {
-  const load = (name: string) => {
-    const fx = JSON.parse(readFileSync(join(__dirname, `fixtures/${name}.json`), 'utf8'));
-    return { fx, genome: parseGenome(fx.genome), params: evaluationParamsSchema.parse(fx.evaluation) };
-  };
 
   it('paper-b generation 10 scores the stepper (upright run) above the toppler (paper-b run): toppling is where the search stopped, not what the fitness prefers', () => {
-    const toppler = load('toppler');
-    const stepper = load('stepper');
+    const toppler = loadFixture('toppler');
+    const stepper = loadFixture('stepper');
     // both fixtures are scored under the same parameters: paper-b's printed fitness at generation 10, mustEndUpright off
     expect(stepper.params).toEqual(toppler.params);
     expect(stepper.params.fitness.mustEndUpright).toBeUndefined();
@@ -179,11 +168,11 @@ describe("falling against walking under the paper's own fitness", () => {
   });
 
   it('and scores the tumbler (paper-b seed 2) far above both: bounding through the air with the head often high pays more than walking', () => {
-    const tumbler = load('tumbler');
-    expect(tumbler.params).toEqual(load('toppler').params);
+    const tumbler = loadFixture('tumbler');
+    expect(tumbler.params).toEqual(loadFixture('toppler').params);
     const r = evaluate(e, tumbler.genome, tumbler.params);
     expect(r.fitness).toBe(tumbler.fx.archivedFitness);
-    expect(r.fitness).toBeGreaterThan(5 * load('stepper').fx.archivedFitness);
+    expect(r.fitness).toBeGreaterThan(5 * loadFixture('stepper').fx.archivedFitness);
     // it ends with its head up, so the upright preset's rule does not stop it either
     const strict = evaluate(e, tumbler.genome, { ...tumbler.params, fitness: { ...tumbler.params.fitness, mustEndUpright: true } });
     expect(strict).toEqual(r);

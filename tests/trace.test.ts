@@ -4,32 +4,25 @@
  * toppler; the command checks the replay against the archive.
  */
 import { spawnSync } from 'node:child_process';
-import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
 import type { Engine } from '../shared/engine.ts';
-import { parseGenome } from '../shared/genome.ts';
-import { evaluationParamsSchema } from '../shared/params.ts';
 import { evaluate } from '../shared/simulate.ts';
 import { presetParams } from '../shared/evolution.ts';
 import { Archive } from '../server/archive.ts';
 import { formatTrace, traceCreature } from '../server/trace.ts';
 import { engine } from './helpers/engine.ts';
 import { tempDir } from './helpers/server.ts';
+import { loadFixture } from './helpers/fixtures.ts';
 
 let e: Engine;
 beforeAll(async () => {
   e = await engine();
 });
 
-const fixture = (name: string) => {
-  const fx = JSON.parse(readFileSync(join(__dirname, `fixtures/${name}.json`), 'utf8'));
-  return { fx, genome: parseGenome(fx.genome), params: evaluationParamsSchema.parse(fx.evaluation) };
-};
-
 /** The fixture's trace, sampled every `every` s, after checking it replays the archived score. */
 const traced = (name: string, every: number) => {
-  const { fx, genome, params } = fixture(name);
+  const { fx, genome, params } = loadFixture(name);
   const t = traceCreature(e, genome, params, every);
   expect(t.result.fitness).toBe(fx.archivedFitness);
   return t;
@@ -37,7 +30,7 @@ const traced = (name: string, every: number) => {
 
 describe('traceCreature', () => {
   it('replays the creature bit for bit and samples it from the start of scoring to its last step', () => {
-    const { fx, genome, params } = fixture('stepper');
+    const { fx, genome, params } = loadFixture('stepper');
     const t = traceCreature(e, genome, params, 0.5);
     expect(t.result).toEqual(evaluate(e, genome, params));
     expect(t.result.fitness).toBe(fx.archivedFitness);
@@ -93,11 +86,11 @@ describe('upright trace', () => {
   let id: number;
   beforeAll(() => {
     db = join(tmp.dir, 'a.db');
-    const { fx, genome } = fixture('stepper');
+    const { fx, genome } = loadFixture('stepper');
     const a = Archive.open(db);
     try {
       const runId = a.createRun({ preset: 'paper-b', seed: 1, params: presetParams('paper-b') }).id;
-      const r = evaluate(e, genome, fixture('stepper').params);
+      const r = evaluate(e, genome, loadFixture('stepper').params);
       expect(r.fitness).toBe(fx.archivedFitness);
       id = a.insertCreature({
         runId, generation: 10, index: 0, genome, fitness: r.fitness, area: r.area, damage: r.damage, steps: r.steps, simSeconds: r.simSeconds,
