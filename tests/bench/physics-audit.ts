@@ -51,7 +51,7 @@ function audit(engine: Engine, genome: Genome, params: EvaluationParams) {
     return work;
   };
   let e = energy(), gained = 0, over = 0, excess = 0, worst = 0, worstAt = 0, steps = 0;
-  let spin = 0, deep = 0, twist = 0;
+  let spin = 0, deep = 0, twist = 0, swing = 0;
   for (;;) {
     const before = motorBound();
     if (!sim.step()) break;
@@ -59,6 +59,7 @@ function audit(engine: Engine, genome: Genome, params: EvaluationParams) {
     if (sim.maxPenetration() > 0.02) deep++;
     twist = Math.max(twist, sim.jointError().twist);
     const next = energy();
+    swing = Math.max(swing, Math.abs(next - e));
     const d = next - e - Math.max(before, motorBound());
     gained += Math.max(0, next - e);
     if (d > 1e-9) {
@@ -78,6 +79,7 @@ function audit(engine: Engine, genome: Genome, params: EvaluationParams) {
       steps,
       massKg: +mass.toFixed(2),
       energyGainedJ: +gained.toFixed(1),
+      largestStepChangeJ: +swing.toFixed(1),
       stepsAboveMotorBound: over,
       excessJ: +excess.toFixed(3),
       worstStepJ: +worst.toFixed(3),
