@@ -10,7 +10,8 @@ import { GenomeError, parseGenome, type Genome } from '../shared/genome.ts';
 import { randomGenome } from '../shared/random-genome.ts';
 import { Rng } from '../shared/rng.ts';
 import { evaluate } from '../shared/simulate.ts';
-import { DEFAULT_SIM_PARAMS, RAPIER_BUILDS, evaluationParams, type RapierBuild } from '../shared/params.ts';
+import { DEFAULT_SIM_PARAMS, RAPIER_BUILDS, type RapierBuild } from '../shared/params.ts';
+import { type WorldName, parseWorldName, worldEvaluationParams, worldPriors } from '../shared/worlds.ts';
 import { loadNodeEngine, loadNodeKernel } from './node-engine.ts';
 import { Archive } from './archive.ts';
 import { WorkerPool } from './pool.ts';
@@ -28,11 +29,13 @@ class UsageError extends Error {}
 const USAGE = `usage: upright <command> [options]
 
 commands:
-  random --seed S [--count K]           print a JSON array of K valid random genomes
-  evaluate FILE|- [--generation G] [--build B] [--dt DT]
+  random --seed S [--count K] [--world W]
+                                        print a JSON array of K valid random genomes (born in world W)
+  evaluate FILE|- [--generation G] [--build B] [--dt DT] [--world W]
                                         score a genome (or an array of genomes) from a JSON file or stdin
-  evolve --preset P [--population N] [--generations G] [--elite E] [--seed S] [--workers W] [--db PATH] [--redis URL]
+  evolve --preset P [--world W] [--population N] [--generations G] [--elite E] [--seed S] [--workers W] [--db PATH] [--redis URL]
          [--set PATH=VALUE]...          breed a new run; progress on stderr, a JSON summary on stdout
+                                        (--world authors: the paper's own world and printed f_min, docs/RESULTS.md)
                                         (--set overrides any parameter: --set fitness.variant=authors-code)
                                         (--redis: evaluate on the workers of that Redis queue instead of local threads)
   resume RUN_ID [--workers W] [--db PATH] [--redis URL]
@@ -75,12 +78,21 @@ function intOption(value: string | undefined, name: string, fallback: number | u
 }
 
 async function cmdRandom(args: string[]): Promise<void> {
-  const { values } = parseArgs({ args, options: { seed: { type: 'string' }, count: { type: 'string' } }, strict: true });
+  const { values } = parseArgs({ args, options: { seed: { type: 'string' }, count: { type: 'string' }, world: { type: 'string' } }, strict: true });
   const seed = intOption(values.seed, 'seed', undefined, 0, Number.MAX_SAFE_INTEGER);
   const count = intOption(values.count, 'count', 1, 1, 10000);
+  const priors = worldPriors(worldOption(values.world));
   const kernel = await loadNodeKernel();
-  const genomes = Array.from({ length: count }, (_, i) => randomGenome(Rng.from(seed, i), kernel).genome);
+  const genomes = Array.from({ length: count }, (_, i) => randomGenome(Rng.from(seed, i), kernel, priors).genome);
   process.stdout.write(JSON.stringify(genomes) + '\n');
+}
+
+function worldOption(value: string | undefined): WorldName {
+  try {
+    return parseWorldName(value);
+  } catch (e) {
+    throw new UsageError(`--world: ${(e as Error).message}`);
+  }
 }
 
 function readInput(file: string): string {
@@ -94,11 +106,12 @@ function readInput(file: string): string {
 async function cmdEvaluate(args: string[]): Promise<void> {
   const { values, positionals } = parseArgs({
     args,
-    options: { generation: { type: 'string' }, build: { type: 'string' }, dt: { type: 'string' } },
+    options: { generation: { type: 'string' }, build: { type: 'string' }, dt: { type: 'string' }, world: { type: 'string' } },
     allowPositionals: true,
     strict: true,
   });
   if (positionals.length !== 1) throw new UsageError('evaluate takes one FILE (or - for stdin)');
+  const world = worldOption(values.world);
   const generation = intOption(values.generation, 'generation', 0, 0, 100000);
   const build = (values.build ?? DEFAULT_SIM_PARAMS.rapierBuild) as RapierBuild;
   if (!RAPIER_BUILDS.includes(build)) throw new UsageError(`--build must be one of ${RAPIER_BUILDS.join(', ')}`);
@@ -125,7 +138,7 @@ async function cmdEvaluate(args: string[]): Promise<void> {
       throw new UsageError(many ? `genome ${i}: ${(e as Error).message}` : (e as Error).message);
     }
   });
-  const params = evaluationParams({ sim, generation });
+  const params = worldEvaluationParams(world, { sim, generation });
   const engine = await loadNodeEngine(build);
   const results = genomes.map((g) => evaluate(engine, g, params));
   const invalid = results.findIndex((r) => r.flags.includes('invalid-body'));
@@ -183,10 +196,12 @@ async function cmdEvolve(args: string[]): Promise<void> {
       db: { type: 'string' },
       redis: { type: 'string' },
       set: { type: 'string', multiple: true },
+      world: { type: 'string' },
     },
     strict: true,
   });
   const redis = redisOption(values.redis, values.workers);
+  const world = worldOption(values.world);
   const preset = values.preset as PresetName | undefined;
   if (!preset || !PRESET_NAMES.includes(preset)) throw new UsageError(`--preset must be one of ${PRESET_NAMES.join(', ')}`);
   const overrides: Record<string, number> = {};
@@ -197,13 +212,13 @@ async function cmdEvolve(args: string[]): Promise<void> {
   const workers = values.workers === undefined ? undefined : intOption(values.workers, 'workers', undefined, 1, 256);
   let params;
   try {
-    params = applySettings(presetParams(preset, overrides), values.set ?? []);
+    params = applySettings(presetParams(preset, overrides, world), values.set ?? []);
   } catch (e) {
     throw new UsageError(`invalid parameters: ${(e as Error).message}`);
   }
   const archive = openArchive(values.db);
   const run = archive.createRun({ preset, seed, params });
-  process.stderr.write(`run ${run.id}: ${preset}, population ${params.population}, elite ${params.elite}, generations ${params.generations}, seed ${seed}\n`);
+  process.stderr.write(`run ${run.id}: ${preset}${world === 'metric' ? '' : ` in the ${world} world`}, population ${params.population}, elite ${params.elite}, generations ${params.generations}, seed ${seed}\n`);
   await runWithPool(archive, run.id, workers, redis);
 }
 

@@ -15,6 +15,7 @@ import {
   breed,
   evaluationParamsFor,
   evolutionParamsSchema,
+  priorsFor,
   randomCandidate,
 } from '../shared/evolution.ts';
 import { Sampler, betaFor, boltzmannProbabilities, eliteIndices, mean, sd } from '../shared/selection.ts';
@@ -156,7 +157,7 @@ async function generationZero(o: EvolveOptions, params: EvolutionParams, seed: n
   const N = params.population;
   const evalParams = evaluationParamsFor(params, 0);
   const random = (t: number): Child => ({
-    genome: randomCandidate(seed, t, kernel),
+    genome: randomCandidate(seed, t, kernel, priorsFor(params)),
     parentA: null,
     parentB: null,
     operator: 'random',

@@ -9,8 +9,9 @@ import { type Genome, type LimbType, LIMB_TYPES } from './genome.ts';
 import { type EvaluationParams, DEFAULT_FITNESS_PARAMS, DEFAULT_SIM_PARAMS, fitnessParamsSchema, simParamsSchema } from './params.ts';
 import { Rng } from './rng.ts';
 import type { KernelMath } from './kernel.ts';
-import { DEFAULT_PRIORS, randomGenome } from './random-genome.ts';
-import { DEFAULT_MUTATION, OPERATORS, type Operator, applyOperator, lightMutation } from './operators.ts';
+import { type GenomePriors, randomGenome } from './random-genome.ts';
+import { WORLD_NAMES, WORLDS, type WorldName, worldPriors } from './worlds.ts';
+import { DEFAULT_MUTATION, OPERATORS, type Operator, applyOperator, lightMutation, sizeLimitsFromPriors } from './operators.ts';
 import { Sampler } from './selection.ts';
 import { develop } from './develop.ts';
 import { checkQuality } from './quality.ts';
@@ -18,8 +19,10 @@ import { checkQuality } from './quality.ts';
 const weight = z.number().finite().min(0).max(1000);
 /** A box-side range in metres, within what the quality checks accept. */
 const sideRange = z
-  .tuple([z.number().finite().min(0.01).max(3), z.number().finite().min(0.01).max(3)])
+  .tuple([z.number().finite().min(0.01).max(8), z.number().finite().min(0.01).max(8)])
   .refine(([lo, hi]) => lo <= hi, { message: 'the smallest side must not exceed the largest' });
+/** One range for every side, or one per side (x, y, z). */
+const sizeLimit = z.union([sideRange, z.tuple([sideRange, sideRange, sideRange])]);
 
 export const evolutionParamsSchema = z
   .object({
@@ -50,7 +53,7 @@ export const evolutionParamsSchema = z
         geneCountRate: z.number().min(0).max(1),
         lightScale: z.number().min(0).max(1),
         sizeLimits: z
-          .object(Object.fromEntries(LIMB_TYPES.map((t) => [t, sideRange])) as Record<LimbType, typeof sideRange>)
+          .object(Object.fromEntries(LIMB_TYPES.map((t) => [t, sizeLimit])) as Record<LimbType, typeof sizeLimit>)
           .strict()
           .optional(),
       })
@@ -59,6 +62,12 @@ export const evolutionParamsSchema = z
     qualityRetries: z.number().int().min(1).max(1000),
     sim: simParamsSchema,
     fitness: fitnessParamsSchema,
+    /**
+     * Whose world the creatures are born into: its genome priors (box sizes). The world's
+     * physics and scoring are written out in `sim` and `fitness` (shared/worlds.ts). Absent:
+     * the metric world, as every run stored before worlds existed.
+     */
+    world: z.enum(WORLD_NAMES).optional(),
   })
   .strict()
   .superRefine((p, ctx) => {
@@ -94,14 +103,24 @@ export type PresetName = (typeof PRESET_NAMES)[number];
  * (tests/bench/screening.ts, seed 2025) the 99.83rd percentile of the
  * generation-0 score is 2.43 and the 80th is 0.050.
  */
-export const PRESETS: Record<PresetName, { description: string; overrides: Partial<EvolutionParams> }> = {
+export const PRESETS: Record<
+  PresetName,
+  {
+    description: string;
+    overrides: Partial<EvolutionParams>;
+    /** The paper's own f_min, used unchanged in the authors' world, where scores are in the paper's units. */
+    printedMinScore?: number | null;
+  }
+> = {
   'paper-a': {
     description: 'The galloper: 95 creatures, elite 25, 100 generations, generation 0 screened for high scores (paper: 55.1k tries)',
     overrides: { population: 95, elite: 25, generations: 100, minScore: 2.4 },
+    printedMinScore: 10,
   },
   'paper-b': {
     description: 'The crawl-stepper: 1000 creatures, elite 25, 10 generations, generation 0 screened (paper: 5.1k tries)',
     overrides: { population: 1000, elite: 25, generations: 10, minScore: 0.05 },
+    printedMinScore: 0.5,
   },
   'paper-plain': {
     description: 'Section IV-A1: 1000 creatures, elite 25, 20 generations, no screening',
@@ -132,13 +151,30 @@ export const PRESETS: Record<PresetName, { description: string; overrides: Parti
   },
 };
 
-export function presetParams(name: PresetName, overrides: Partial<EvolutionParams> = {}): EvolutionParams {
-  const base = { ...DEFAULT_EVOLUTION, ...PRESETS[name].overrides };
+/**
+ * A preset's parameters in a world (default: metric, as every preset was before worlds). In the
+ * authors' world a paper preset takes the paper's printed f_min, since scores there are meant to
+ * be in the paper's units; the world's physics and scoring rules are written into `sim` and
+ * `fitness`, its size limits into `mutation`.
+ */
+export function presetParams(name: PresetName, overrides: Partial<EvolutionParams> = {}, world: WorldName = 'metric'): EvolutionParams {
+  const preset = PRESETS[name];
+  const w = WORLDS[world];
+  const base = { ...DEFAULT_EVOLUTION, ...preset.overrides };
+  const inWorld: Partial<EvolutionParams> =
+    world === 'metric'
+      ? {}
+      : {
+          world,
+          ...(preset.printedMinScore !== undefined ? { minScore: preset.printedMinScore } : {}),
+          mutation: { ...base.mutation, sizeLimits: sizeLimitsFromPriors(w.priors) },
+        };
   return evolutionParamsSchema.parse({
     ...base,
+    ...inWorld,
     ...overrides,
-    sim: { ...base.sim, ...overrides.sim },
-    fitness: { ...base.fitness, ...overrides.fitness },
+    sim: { ...base.sim, ...w.sim, ...overrides.sim },
+    fitness: { ...base.fitness, ...w.fitness, ...overrides.fitness },
   });
 }
 
@@ -175,9 +211,14 @@ export function evaluationParamsFor(p: EvolutionParams, generation: number): Eva
   return { sim: p.sim, fitness: p.fitness, generation };
 }
 
+/** The genome priors of a run's world. */
+export function priorsFor(p: Pick<EvolutionParams, 'world'>): GenomePriors {
+  return worldPriors(p.world ?? 'metric');
+}
+
 /** Generation-0 candidate number `tryIndex`: a random viable genome from its own stream. */
-export function randomCandidate(seed: number, tryIndex: number, m: KernelMath): Genome {
-  return randomGenome(Rng.from(seed, 0, tryIndex), m, DEFAULT_PRIORS).genome;
+export function randomCandidate(seed: number, tryIndex: number, m: KernelMath, priors: GenomePriors = worldPriors('metric')): Genome {
+  return randomGenome(Rng.from(seed, 0, tryIndex), m, priors).genome;
 }
 
 export interface ParentRef {
@@ -227,6 +268,7 @@ export function breed(
     return { genome: e.genome, parentA: e.id, parentB: e.id, operator: 'elite', elite: true, shareA: 1, tries: 1 };
   }
   const rng = Rng.from(seed, generation, index);
+  const priors = priorsFor(p);
   let tries = 0;
   for (let pair = 0; pair < MAX_PARENT_PAIRS; pair++) {
     const a = parents[sampler.draw(rng)];
@@ -234,8 +276,8 @@ export function breed(
     for (let t = 0; t < p.qualityRetries; t++) {
       tries++;
       const op = drawOperator(p, rng);
-      const off = applyOperator(op, a.genome, b.genome, rng, p.mutation, DEFAULT_PRIORS);
-      const genome = lightMutation(off.genome, rng, p.mutation, DEFAULT_PRIORS);
+      const off = applyOperator(op, a.genome, b.genome, rng, p.mutation, priors);
+      const genome = lightMutation(off.genome, rng, p.mutation, priors);
       if (checkQuality(genome, develop(genome, m)).length > 0) continue;
       // a mutation copy has one parent, recorded twice
       if (op === 'mutate-a') return { genome, parentA: a.id, parentB: a.id, operator: op, elite: false, shareA: 1, tries };

@@ -55,9 +55,10 @@ export interface FitnessResult {
   readonly gait: GaitFigures;
 }
 
-/** T(z) of eq. 6. */
-export function headThreshold(z: number, z0: number, delta: number): number {
-  return z >= (1 - delta) * z0 ? z : 0;
+/** T(z) of eq. 6; `strict`: the authors' code's h > (1 − δ)·z0. */
+export function headThreshold(z: number, z0: number, delta: number, strict = false): number {
+  const floor = (1 - delta) * z0;
+  return (strict ? z > floor : z >= floor) ? z : 0;
 }
 
 /** J ω for a limb: rotation q (x y z w), principal inertia I, world vector w. */
@@ -101,6 +102,7 @@ export class FitnessAccumulator {
   private p0x = 0;
   private p0z = 0;
   private px = 0;
+  private py = 0;
   private pz = 0;
   // Σ T(z_i) Δp_i, and Σ Δp_i over counted steps (authors' variant)
   private sx = 0;
@@ -135,6 +137,7 @@ export class FitnessAccumulator {
   prime(f: Frame): void {
     this.z0 = f.head[1];
     this.p0x = this.px = f.head[0];
+    this.py = f.head[1];
     this.p0z = this.pz = f.head[2];
     this.prevLin.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.linvel[i]));
     this.prevAng.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.angvel[i]));
@@ -159,7 +162,16 @@ export class FitnessAccumulator {
         const w = [f.angvel[o], f.angvel[o + 1], f.angvel[o + 2]];
         const pv = this.prevLin, pw = this.prevAng;
         let d = 0;
-        if (authors) {
+        if (authors && this.params.authorsAngularDamage === 'vertical') {
+          for (let k = 0; k < 3; k++) {
+            const c = limb.mass * v[k] * pv[o + k];
+            if (c < -theta) d += -c / theta;
+          }
+          // the authors' loop overwrites the other axes: only the vertical spin, with the
+          // box's body-frame moment about its own vertical (Rapier y) axis
+          const cw = limb.inertia[1] * w[1] * pw[o + 1];
+          if (cw < -theta) d += -cw / theta;
+        } else if (authors) {
           const J = inertiaDiagonal(f.rotation, l * 4, limb.inertia);
           for (let k = 0; k < 3; k++) {
             const c = limb.mass * v[k] * pv[o + k];
@@ -186,7 +198,10 @@ export class FitnessAccumulator {
     const [hx, hy, hz] = f.head;
     const dx = hx - this.px;
     const dz = hz - this.pz;
-    const t = headThreshold(hy, this.z0, this.params.delta);
+    const { maxStepMotion } = this.params;
+    // [code] a step in which the head jumped a metre or more is not counted (a solver kick, not a walk)
+    const jumped = maxStepMotion !== undefined && Math.sqrt(dx * dx + (hy - this.py) * (hy - this.py) + dz * dz) >= maxStepMotion;
+    const t = jumped ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
     this.sx += t * dx;
     this.sz += t * dz;
     this.headBelowSteps = t === 0 ? this.headBelowSteps + 1 : 0;
@@ -196,6 +211,7 @@ export class FitnessAccumulator {
       this.cz += dz;
     }
     this.px = hx;
+    this.py = hy;
     this.pz = hz;
     this.heightSum += hy;
     this.steps++;

@@ -42,11 +42,20 @@ export interface MutationParams {
    * "within predefined limits". Absent (runs stored before it existed): 0.01..3 m
    * for every type, which let evolution grow 12 m stilt towers that win by toppling.
    */
-  readonly sizeLimits?: Readonly<Record<LimbType, readonly [number, number]>>;
+  readonly sizeLimits?: Readonly<Record<LimbType, SizeLimit>>;
+}
+
+/** Bounds (m) on a box's sides: one range for all three, or one per side (x, y, z). */
+export type SideRange = [number, number];
+export type SizeLimit = SideRange | [SideRange, SideRange, SideRange];
+
+/** The range side k of a box may take. */
+export function sideLimit(limit: SizeLimit, k: number): SideRange {
+  return typeof limit[0] === 'number' ? (limit as SideRange) : (limit as SideRange[])[k];
 }
 
 /** Legacy bounds, kept so that runs stored without `sizeLimits` resume identically. */
-const LEGACY_SIZE_LIMITS: Readonly<Record<LimbType, readonly [number, number]>> = Object.freeze({
+const LEGACY_SIZE_LIMITS: Readonly<Record<LimbType, SizeLimit>> = Object.freeze({
   HEAD: [0.01, 3],
   TORSO: [0.01, 3],
   LIMB: [0.01, 3],
@@ -58,8 +67,14 @@ const LEGACY_SIZE_LIMITS: Readonly<Record<LimbType, readonly [number, number]>> 
  * elongated axis), so evolution reshapes limbs but cannot grow them past the
  * "hypothetically ideal phenotype" the priors describe.
  */
-export function sizeLimitsFromPriors(p: GenomePriors): Record<LimbType, [number, number]> {
+export function sizeLimitsFromPriors(p: GenomePriors): Record<LimbType, SizeLimit> {
   const lim = (t: LimbType, stretch: number): [number, number] => [p.sides[t][0], q4(p.sides[t][1] * stretch)];
+  const { stretch } = p;
+  if (stretch) {
+    // per side, so a limb's thin sides cannot grow to its stretched one (no 7 m poles)
+    const per = (t: LimbType) => stretch[t].map((m) => lim(t, m)) as unknown as SizeLimit;
+    return { HEAD: per('HEAD'), TORSO: per('TORSO'), LIMB: per('LIMB') };
+  }
   return { HEAD: lim('HEAD', 1), TORSO: lim('TORSO', p.elongation), LIMB: lim('LIMB', p.elongation) };
 }
 
@@ -156,8 +171,11 @@ function mutateGene(src: Gene, index: number, rng: Rng, p: MutationParams, s: nu
   const g = cloneGene(src) as unknown as MGene;
   const f = () => rng.chance(p.fieldRate);
   if (f()) {
-    const [lo, hi] = (p.sizeLimits ?? LEGACY_SIZE_LIMITS)[g.type];
-    g.size = g.size.map((x) => q4(clamp(x * (1 + bell(rng) * p.sizeStep * s), lo, hi))) as MGene['size'];
+    const limit = (p.sizeLimits ?? LEGACY_SIZE_LIMITS)[g.type];
+    g.size = g.size.map((x, k) => {
+      const [lo, hi] = sideLimit(limit, k);
+      return q4(clamp(x * (1 + bell(rng) * p.sizeStep * s), lo, hi));
+    }) as MGene['size'];
   }
   if (f()) g.attach = [q4(wrapAngle(g.attach[0] + bell(rng) * p.angleStep * s)), q4(clamp(g.attach[1] + bell(rng) * p.angleStep * s, -Math.PI / 2, Math.PI / 2))];
   if (f()) g.joint.axis = q4(wrapAngle(g.joint.axis + bell(rng) * p.angleStep * s));

@@ -57,6 +57,15 @@ export const simParamsSchema = z
      */
     maxJointSeparation: positive.optional(),
     maxJointTwist: positive.max(1).optional(),
+    /**
+     * How a box's mass is set. 'density': density × volume (absent means this).
+     * 'authors': (l + w + h) / 3 kg whatever its volume, as the authors' code (MODEL.md §1b).
+     */
+    massLaw: z.enum(['density', 'authors']).optional(),
+    /** Rapier's contact natural frequency (Hz): lower is softer. Absent: Rapier's default (30 Hz). */
+    contactNaturalFrequency: positive.max(1e4).optional(),
+    /** The creature starts with its lowest point this high above the ground (m) [code: 0.01]. Absent: 0. */
+    dropHeight: finite.min(0).max(1).optional(),
   })
   .strict();
 export type SimParams = Readonly<z.infer<typeof simParamsSchema>>;
@@ -115,6 +124,19 @@ export const fitnessParamsSchema = z
      * fitness (docs/RESULTS.md); this makes falling cost everything.
      */
     mustEndUpright: z.boolean().optional(),
+    /**
+     * [code] A scored step counts only when the head moved less than this (m) in that step, and
+     * its height is strictly above the threshold. Absent: every step counts (the printed rule).
+     */
+    maxStepMotion: positive.optional(),
+    /** [code] The head must be strictly above (1 − δ)·z0 to count. Absent: at or above (the printed ≥). */
+    strictThreshold: z.boolean().optional(),
+    /**
+     * The authors'-code angular damage: 'all-axes' tests every world axis with the world-frame
+     * inertia (absent means this: runs stored before it existed); 'vertical' tests only the
+     * vertical spin with the box's body-frame I_zz, as the authors' loop leaves it (MODEL.md §5).
+     */
+    authorsAngularDamage: z.enum(['all-axes', 'vertical']).optional(),
   })
   .strict();
 export type FitnessParams = Readonly<z.infer<typeof fitnessParamsSchema>>;

@@ -29,7 +29,9 @@ export interface QualityOptions {
   readonly overlapTolerance: number;
 }
 
-export const DEFAULT_QUALITY: QualityOptions = Object.freeze({ minSize: 0.01, maxSize: 3, overlapTolerance: 1e-3 });
+// maxSize 8 m admits the authors' world (sides up to 1.2 m × 6); the metric world's priors and
+// mutation limits never exceed 3 m, so no metric genome changes verdict.
+export const DEFAULT_QUALITY: QualityOptions = Object.freeze({ minSize: 0.01, maxSize: 8, overlapTolerance: 1e-3 });
 
 /** All the checks a body fails (empty when it may be simulated). */
 export function checkQuality(genome: Genome, body: Phenotype, opts: QualityOptions = DEFAULT_QUALITY): QualityProblem[] {

@@ -28,6 +28,12 @@ export interface GenomePriors {
   readonly maxGenes: number;
   readonly sides: Readonly<Record<LimbType, readonly [number, number]>>;
   readonly elongation: number;
+  /**
+   * Per type, the factor on each side (x along the limb, away from its parent; y; z). Absent:
+   * x × elongation for TORSO and LIMB, the HEAD unstretched. The authors' world stretches a
+   * torso's length and width and a limb's width (MODEL.md §1b).
+   */
+  readonly stretch?: Readonly<Record<LimbType, readonly [number, number, number]>>;
   readonly recursionP: number;
   readonly reflectP: number;
   readonly hiddenNeurons: readonly [number, number];
@@ -67,7 +73,9 @@ function randomInputs(rng: Rng, p: GenomePriors): Connection[] {
 export function randomGene(rng: Rng, type: LimbType, parent: number, p: GenomePriors): Gene {
   const [lo, hi] = p.sides[type];
   const side = () => rng.uniform(lo, hi);
-  const size: [number, number, number] = type === 'HEAD' ? [side(), side(), side()] : [side() * p.elongation, side(), side()];
+  const m = p.stretch?.[type] ?? (type === 'HEAD' ? [1, 1, 1] : [p.elongation, 1, 1]);
+  // x·1 is x exactly, so the default priors draw the same bits as before stretch existed
+  const size: [number, number, number] = [side() * m[0], side() * m[1], side() * m[2]];
   const limb = type === 'LIMB';
   return {
     type,

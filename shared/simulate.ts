@@ -8,7 +8,7 @@
  * set the motors, step the physics.
  */
 import type { Genome } from './genome.ts';
-import { type EvaluationParams, type GenerationSchedule, scheduleFor } from './params.ts';
+import { type EvaluationParams, type GenerationSchedule, type SimParams, scheduleFor } from './params.ts';
 import { type Phenotype, develop, limbBox } from './develop.ts';
 import { type QualityProblem, checkQuality } from './quality.ts';
 import { buildBrain } from './brain.ts';
@@ -59,10 +59,16 @@ const EMPTY_GAIT: GaitFigures = Object.freeze({
 /** How often the interpenetration guard looks (it is the costliest guard). */
 const PENETRATION_CHECK_SECONDS = 0.1;
 
-export function limbMasses(body: Phenotype, density: number): LimbMass[] {
+/** A box's mass under the world's mass law (MODEL.md §1b: the authors' (l + w + h) / 3 kg). */
+export function boxMass(size: readonly number[], sim: Pick<SimParams, 'density' | 'massLaw'>): number {
+  const [x, y, z] = size;
+  return sim.massLaw === 'authors' ? (x + y + z) / 3 : sim.density * x * y * z;
+}
+
+export function limbMasses(body: Phenotype, sim: Pick<SimParams, 'density' | 'massLaw'>): LimbMass[] {
   return body.limbs.map((l) => {
     const [x, y, z] = l.size;
-    const mass = density * x * y * z;
+    const mass = boxMass(l.size, sim);
     return { type: l.type, mass, inertia: [(mass * (y * y + z * z)) / 12, (mass * (x * x + z * z)) / 12, (mass * (x * x + y * y)) / 12] };
   });
 }
@@ -128,7 +134,7 @@ export class Simulation {
     this.totalSteps = Math.round(this.schedule.seconds / sim.dt);
     this.settleSteps = Math.min(Math.round(sim.settleSeconds / sim.dt), this.totalSteps);
     this.headIndex = this.body.limbs.findIndex((l) => l.type === 'HEAD');
-    this.masses = limbMasses(this.body, sim.density);
+    this.masses = limbMasses(this.body, sim);
     const n = this.body.limbs.length;
     this.state = new Float64Array(n * STATE_STRIDE);
     this.touching = new Uint8Array(n);
@@ -143,18 +149,23 @@ export class Simulation {
     this.world = new R.World({ x: 0, y: -sim.gravity, z: 0 });
     this.world.timestep = sim.dt;
     this.world.integrationParameters.numSolverIterations = sim.solverIterations;
+    if (sim.contactNaturalFrequency !== undefined) this.world.integrationParameters.contact_natural_frequency = sim.contactNaturalFrequency;
     const ground = this.world.createRigidBody(R.RigidBodyDesc.fixed().setTranslation(0, -0.5, 0));
     const groundDesc = R.ColliderDesc.cuboid(1000, 0.5, 1000).setFriction(sim.friction);
     if (sim.restitution !== undefined) groundDesc.setRestitution(sim.restitution);
     this.world.createCollider(groundDesc, ground);
 
-    for (const limb of this.body.limbs) {
+    const lift = sim.dropHeight ?? 0;
+    for (const [i, limb] of this.body.limbs.entries()) {
       const [px, py, pz] = limb.position;
       const [qx, qy, qz, qw] = limb.rotation;
       const rb = this.world.createRigidBody(
-        R.RigidBodyDesc.dynamic().setTranslation(px, py, pz).setRotation({ x: qx, y: qy, z: qz, w: qw }).setCanSleep(false),
+        R.RigidBodyDesc.dynamic().setTranslation(px, lift ? py + lift : py, pz).setRotation({ x: qx, y: qy, z: qz, w: qw }).setCanSleep(false),
       );
-      const desc = R.ColliderDesc.cuboid(limb.half[0], limb.half[1], limb.half[2]).setDensity(sim.density).setFriction(sim.friction);
+      const desc = R.ColliderDesc.cuboid(limb.half[0], limb.half[1], limb.half[2]).setFriction(sim.friction);
+      // a box's inertia follows from its shape and mass either way
+      if (sim.massLaw === 'authors') desc.setMass(this.masses[i].mass);
+      else desc.setDensity(sim.density);
       if (sim.restitution !== undefined) desc.setRestitution(sim.restitution);
       this.world.createCollider(desc, rb);
       this.bodies.push(rb);

@@ -1,5 +1,5 @@
 import { beforeAll, describe, expect, it } from 'vitest';
-import { crossover, grafting, lightMutation, mutate, picking, OPERATORS, applyOperator, DEFAULT_MUTATION } from '../shared/operators.ts';
+import { crossover, grafting, lightMutation, mutate, picking, OPERATORS, applyOperator, DEFAULT_MUTATION, sideLimit } from '../shared/operators.ts';
 import { DEFAULT_PRIORS, randomGenome } from '../shared/random-genome.ts';
 import { genomeSchema, type Genome } from '../shared/genome.ts';
 import { Rng } from '../shared/rng.ts';
@@ -95,8 +95,8 @@ describe('size limits under mutation', () => {
     const g = drift(DEFAULT_MUTATION);
     let reachedTop = false;
     for (const gene of g.genes) {
-      const [lo, hi] = lim[gene.type];
-      for (const side of gene.size) {
+      for (const [k, side] of gene.size.entries()) {
+        const [lo, hi] = sideLimit(lim[gene.type], k);
         expect(side).toBeGreaterThanOrEqual(lo);
         expect(side).toBeLessThanOrEqual(hi);
         if (side === hi) reachedTop = true;
@@ -109,7 +109,7 @@ describe('size limits under mutation', () => {
     const { sizeLimits: _, ...legacy } = DEFAULT_MUTATION;
     const g = drift(legacy);
     const lim = DEFAULT_MUTATION.sizeLimits!;
-    const outside = g.genes.flatMap((x) => x.size.filter((s) => s < lim[x.type][0] || s > lim[x.type][1]));
+    const outside = g.genes.flatMap((x) => x.size.filter((s, k) => s < sideLimit(lim[x.type], k)[0] || s > sideLimit(lim[x.type], k)[1]));
     expect(outside.length).toBeGreaterThan(0);
     for (const s of outside) expect(s >= 0.01 && s <= 3).toBe(true);
   });
