@@ -59,8 +59,9 @@ commands:
   report RUN_ID [--db PATH] [--out DIR] [--generation K]
                                         figures (PNG) and summary.json for docs/RESULTS.md, from the archive
   trace CREATURE_ID [--db PATH] [--every SECONDS] [--json]
-                                        simulate an archived creature again and print its head's path and
-                                        height and its ground contacts every SECONDS (default 0.5)
+                                        simulate an archived creature again and print its gait class, its head's
+                                        path and height against the threshold, its highest box and the boxes
+                                        on the ground every SECONDS (default every step, 10 ms at most)
   help                                  this text
 
 presets: ${PRESET_NAMES.map((p) => `${p} (${PRESETS[p].description})`).join('\n         ')}
@@ -375,8 +376,8 @@ async function cmdTrace(args: string[]): Promise<void> {
   });
   if (positionals.length !== 1) throw new UsageError('trace takes one CREATURE_ID');
   const id = intOption(positionals[0], 'CREATURE_ID', undefined, 1, Number.MAX_SAFE_INTEGER);
-  const every = values.every === undefined ? 0.5 : Number(values.every);
-  if (!Number.isFinite(every) || every <= 0 || every > 600) throw new UsageError(`--every must be a number of seconds in (0, 600], got "${values.every}"`);
+  const every = values.every === undefined ? undefined : Number(values.every); // default: every step, 10 ms at most
+  if (every !== undefined && (!Number.isFinite(every) || every <= 0 || every > 600)) throw new UsageError(`--every must be a number of seconds in (0, 600], got "${values.every}"`);
   const archive = openArchive(values.db);
   try {
     const c = archive.getCreature(id);
@@ -387,7 +388,7 @@ async function cmdTrace(args: string[]): Promise<void> {
     const trace = traceCreature(await loadNodeEngine(params.sim.rapierBuild), c.genome, params, every);
     const replayed = trace.result.fitness === c.fitness ? 'replays its archived score exactly' : `MISMATCH: archived ${c.fitness}, replayed ${trace.result.fitness}`;
     if (values.json) {
-      process.stdout.write(JSON.stringify({ id, runId: c.runId, generation: c.generation, fitness: c.fitness, replayed: trace.result.fitness, z0: trace.z0, summary: trace.summary, samples: trace.samples }) + '\n');
+      process.stdout.write(JSON.stringify({ id, runId: c.runId, generation: c.generation, fitness: c.fitness, replayed: trace.result.fitness, z0: trace.z0, sampleSteps: trace.sampleSteps, sampleSeconds: trace.sampleSeconds, summary: trace.summary, samples: trace.samples }) + '\n');
     } else {
       process.stdout.write(`creature ${id} (run ${c.runId}, generation ${c.generation}): fitness ${c.fitness}; ${replayed}\n${formatTrace(trace)}\n`);
     }

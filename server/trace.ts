@@ -8,9 +8,10 @@
 import type { Engine } from '../shared/engine.ts';
 import type { Genome } from '../shared/genome.ts';
 import type { EvaluationParams } from '../shared/params.ts';
+import type { LimbType } from '../shared/genome.ts';
 import { type EvaluationResult, Simulation } from '../shared/simulate.ts';
-import { headThreshold } from '../shared/fitness.ts';
-import { type Vec3, qconj, rotate } from '../shared/geometry.ts';
+import type { Vec3 } from '../shared/geometry.ts';
+import { GaitAccumulator, type GaitStep, type GaitSummary, describeGait } from '../shared/gait.ts';
 
 export interface TraceSample {
   /** Simulated seconds. */
@@ -19,8 +20,14 @@ export interface TraceSample {
   head: [number, number, number];
   /** Head height over z0 (its height when scoring starts). */
   heightRatio: number;
+  /** The threshold (1 − δ)·z0 (m): the head counts at or above it. */
+  threshold: number;
   /** Whether T(z) counts the head now: height ≥ (1 − δ)·z0. */
   counted: boolean;
+  /** The highest box, highest by the height of its centre (ties: the lower index). */
+  highest: number;
+  /** The boxes touching the ground now (the simulation's `touching`, what the fitness reads): index and type. */
+  onGround: { index: number; type: LimbType }[];
   /** Ground contacts now: LIMB limbs, and whether the torso or head touch. */
   limbsOnGround: number;
   bodyOnGround: boolean;
@@ -30,6 +37,9 @@ export interface TraceSample {
 
 export interface Trace {
   z0: number;
+  /** Physics steps between samples, and that interval in seconds. */
+  sampleSteps: number;
+  sampleSeconds: number;
   samples: TraceSample[];
   /** Over every scored step, not only the samples. */
   summary: {
@@ -40,57 +50,58 @@ export interface Trace {
      * up (world-up component above 0.5) and down (below −0.5). A walker or a toppler does not flip; a tumbler does.
      */
     torsoFlips: number;
+    /** The gait class and its figures (shared/gait.ts). */
+    gait: GaitSummary;
   };
   result: EvaluationResult;
 }
 
-export function traceCreature(engine: Engine, genome: Genome, params: EvaluationParams, everySeconds: number): Trace {
+/** The default sample interval in steps: every step, or every 10 ms at most (max(dt, 0.01 s), never longer than 10 ms when dt < 10 ms). */
+export function defaultSampleSteps(dt: number): number {
+  return Math.max(1, Math.floor(0.01 / dt + 1e-9));
+}
+
+/**
+ * Replays the creature and samples it every `everySeconds` (rounded to whole
+ * steps; default defaultSampleSteps), from the start of scoring to its last
+ * step. The summary's figures come from every scored step.
+ */
+export function traceCreature(engine: Engine, genome: Genome, params: EvaluationParams, everySeconds?: number): Trace {
   const sim = new Simulation(engine, genome, params);
   try {
-    const every = Math.max(1, Math.round(everySeconds / params.sim.dt));
+    const dt = params.sim.dt;
+    const every = everySeconds === undefined ? defaultSampleSteps(dt) : Math.max(1, Math.round(everySeconds / dt));
     const types = sim.body.limbs.map((l) => l.type);
-    const headAt = () => sim.box(sim.headIndex).center;
+    const gait = GaitAccumulator.for(sim);
     const samples: TraceSample[] = [];
-    let z0 = NaN;
-    let last: Vec3 | null = null;
-    let scored = 0, airborne = 0, flips = 0;
-    let up: Vec3 = [0, 1, 0]; // the torso's starting up axis, in its own frame
-    let upright = true;
-    const sample = () => {
-      const head = headAt();
-      let limbsOnGround = 0;
-      let bodyOnGround = false;
-      sim.touching.forEach((on, i) => {
-        if (!on) return;
-        if (types[i] === 'LIMB') limbsOnGround++;
-        else bodyOnGround = true;
-      });
-      const ratio = head[1] / z0;
-      const speed = last ? Math.hypot(head[0] - last[0], head[2] - last[2]) / (every * params.sim.dt) : 0;
+    let last: { head: Vec3; t: number } | null = null;
+    const sample = (s: GaitStep) => {
+      const head = sim.box(sim.headIndex).center;
+      const t = sim.simSeconds;
+      const z0 = gait.headStart;
+      const onGround = s.ground.map((index) => ({ index, type: types[index] }));
+      const limbsOnGround = onGround.filter((g) => g.type === 'LIMB').length;
+      const bodyOnGround = limbsOnGround < onGround.length;
+      const speed = last && t > last.t ? Math.hypot(head[0] - last.head[0], head[2] - last.head[2]) / (t - last.t) : 0;
       // counted exactly as the fitness counts it (a zero height is never counted: z0 > 0)
-      const counted = headThreshold(head[1], z0, params.fitness.delta) > 0;
-      samples.push({ t: sim.simSeconds, head, heightRatio: ratio, counted, limbsOnGround, bodyOnGround, speed });
-      last = head;
+      samples.push({ t, head, heightRatio: head[1] / z0, threshold: gait.headThreshold, counted: s.counted, highest: s.highest, onGround, limbsOnGround, bodyOnGround, speed });
+      last = { head, t };
     };
+    let lastStep: GaitStep | null = null;
+    let lastSampled = -1;
     do {
-      if (sim.stepIndex > sim.settleSteps) {
-        scored++;
-        if (sim.touching.every((on) => !on)) airborne++;
-        const height = rotate(sim.box(0).rotation, up)[1];
-        if (upright ? height < -0.5 : height > 0.5) {
-          flips++;
-          upright = !upright;
+      const s = gait.observe(sim);
+      if (s) {
+        lastStep = s;
+        if ((sim.stepIndex - sim.settleSteps) % every === 0) {
+          sample(s);
+          lastSampled = sim.stepIndex;
         }
       }
-      if (sim.stepIndex === sim.settleSteps) {
-        z0 = headAt()[1];
-        up = rotate(qconj(sim.box(0).rotation), [0, 1, 0]);
-        sample();
-      } else if (sim.stepIndex > sim.settleSteps && (sim.stepIndex - sim.settleSteps) % every === 0) sample();
     } while (sim.step());
-    if (sim.stepIndex > sim.settleSteps && (sim.stepIndex - sim.settleSteps) % every !== 0) sample(); // always end on the last step
-    const summary = { airborne: scored ? airborne / scored : 0, torsoFlips: flips };
-    return { z0, samples, summary, result: sim.result() };
+    if (lastStep && lastSampled !== sim.stepIndex) sample(lastStep); // always end on the last step
+    const g = gait.summary();
+    return { z0: gait.headStart, sampleSteps: every, sampleSeconds: every * dt, samples, summary: { airborne: g.airborne, torsoFlips: g.torsoFlips, gait: g }, result: sim.result() };
   } finally {
     sim.dispose();
   }
@@ -98,17 +109,23 @@ export function traceCreature(engine: Engine, genome: Genome, params: Evaluation
 
 const pct = (x: number) => `${(100 * x).toFixed(0)}%`;
 
-/** A summary line, then the trace as a fixed-width table, one line per sample. */
+const LETTER: Record<LimbType, string> = { HEAD: 'H', TORSO: 'T', LIMB: 'L' };
+
+/** The summary lines (the figures, then the gait class), then the trace as a fixed-width table, one line per sample. */
 export function formatTrace(trace: Trace): string {
   const f = (x: number, w: number, d: number) => x.toFixed(d).padStart(w);
   const { airborne, torsoFlips } = trace.summary;
   const g = trace.result.gait;
   const lines = [
     `head above the threshold ${pct(g.headAboveFraction)} of the time; airborne ${pct(airborne)}; torso turned over ${torsoFlips} times; head travelled ${g.distance.toFixed(2)} m`,
-    `z0 ${trace.z0.toFixed(3)} m; counted while height ≥ the threshold`, '     t      x  height      z  h/z0  counted  limbs  body  speed'];
+    describeGait(trace.summary.gait),
+    `z0 ${trace.z0.toFixed(3)} m; threshold ${(trace.samples[0]?.threshold ?? NaN).toFixed(3)} m; counted while height ≥ the threshold; a sample every ${trace.sampleSteps} steps (${+trace.sampleSeconds.toFixed(6)} s); top: the highest box; ground: boxes on the ground (H head, T torso, L limb)`,
+    '     t      x  height      z  h/z0  counted  limbs  body  speed  top  ground',
+  ];
   for (const s of trace.samples) {
+    const ground = s.onGround.length ? s.onGround.map((x) => `${x.index}${LETTER[x.type]}`).join(',') : '-';
     lines.push(
-      `${f(s.t, 6, 2)} ${f(s.head[0], 6, 2)} ${f(s.head[1], 7, 3)} ${f(s.head[2], 6, 2)} ${f(s.heightRatio, 5, 2)}  ${(s.counted ? 'yes' : 'no').padStart(7)} ${String(s.limbsOnGround).padStart(6)}  ${(s.bodyOnGround ? 'down' : 'up').padStart(4)} ${f(s.speed, 6, 2)}`,
+      `${f(s.t, 6, 2)} ${f(s.head[0], 6, 2)} ${f(s.head[1], 7, 3)} ${f(s.head[2], 6, 2)} ${f(s.heightRatio, 5, 2)}  ${(s.counted ? 'yes' : 'no').padStart(7)} ${String(s.limbsOnGround).padStart(6)}  ${(s.bodyOnGround ? 'down' : 'up').padStart(4)} ${f(s.speed, 6, 2)} ${String(s.highest).padStart(4)}  ${ground}`,
     );
   }
   return lines.join('\n');

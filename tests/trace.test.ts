@@ -10,7 +10,7 @@ import type { Engine } from '../shared/engine.ts';
 import { evaluate } from '../shared/simulate.ts';
 import { presetParams } from '../shared/evolution.ts';
 import { Archive } from '../server/archive.ts';
-import { formatTrace, traceCreature } from '../server/trace.ts';
+import { defaultSampleSteps, formatTrace, traceCreature } from '../server/trace.ts';
 import { engine } from './helpers/engine.ts';
 import { tempDir } from './helpers/server.ts';
 import { loadFixture } from './helpers/fixtures.ts';
@@ -21,7 +21,7 @@ beforeAll(async () => {
 });
 
 /** The fixture's trace, sampled every `every` s, after checking it replays the archived score. */
-const traced = (name: string, every: number) => {
+const traced = (name: string, every: number | undefined) => {
   const { fx, genome, params } = loadFixture(name);
   const t = traceCreature(e, genome, params, every);
   expect(t.result.fitness).toBe(fx.archivedFitness);
@@ -55,8 +55,35 @@ describe('traceCreature', () => {
     expect(late(t).every((p) => !p.counted && p.bodyOnGround)).toBe(true); // down, and staying down
     expect(late(s).filter((p) => p.bodyOnGround).length).toBeLessThan(late(s).length / 2);
     const text = formatTrace(s);
-    expect(text.split('\n')).toHaveLength(s.samples.length + 3);
-    expect(text).toMatch(/^head above the threshold 100% of the time; airborne \d+%; torso turned over 0 times; head travelled 8\.\d\d m/);
+    expect(text.split('\n')).toHaveLength(s.samples.length + 4);
+    expect(text).toMatch(/^head above the threshold 100% of the time; airborne \d+%; torso turned over 0 times; head travelled 8\.\d\d m\ngait: crawler — head the highest box 0% of the time; /);
+  });
+
+  it('samples every step by default (10 ms at most), each with the threshold, the highest box and the boxes on the ground', () => {
+    const { params } = loadFixture('stepper');
+    const t = traced('stepper', undefined);
+    const { dt, settleSeconds } = params.sim;
+    expect(dt).toBe(0.01);
+    expect(t.sampleSteps).toBe(1);
+    expect(t.samples).toHaveLength(t.result.steps - Math.round(settleSeconds / dt) + 1);
+    expect(defaultSampleSteps(0.001)).toBe(10);
+    expect(defaultSampleSteps(1 / 240)).toBe(2); // 8.3 ms: never longer than 10 ms
+    expect(defaultSampleSteps(1 / 60)).toBe(1);
+    const threshold = (1 - params.fitness.delta) * t.z0;
+    let sawTop = 0;
+    for (const s of t.samples) {
+      expect(s.threshold).toBe(threshold);
+      expect(s.onGround.filter((g) => g.type === 'LIMB')).toHaveLength(s.limbsOnGround);
+      expect(s.bodyOnGround).toBe(s.onGround.some((g) => g.type !== 'LIMB'));
+      expect(s.onGround.map((g) => g.index)).toEqual([...s.onGround.map((g) => g.index)].sort((a, b) => a - b));
+      expect(Number.isInteger(s.highest)).toBe(true);
+      if (s.highest === 1) sawTop++;
+    }
+    // the summary's figures come from every scored step: its head share agrees with the fitness's
+    expect(t.summary.gait.headCounted).toBe(t.result.gait.headAboveFraction);
+    expect(t.summary.gait.scoredSteps).toBe(t.samples.length - 1);
+    expect(t.summary.gait.headHighest).toBeCloseTo(sawTop / t.samples.length, 2);
+    expect(t.summary.gait.distance).toBeCloseTo(t.result.gait.distance, 12);
   });
 
   it('tells a tumbler: airborne most of the time, turning over again and again, its head counted whenever it bounds high', () => {
@@ -72,6 +99,40 @@ describe('traceCreature', () => {
     expect(t.summary.torsoFlips).toBe(0);
     expect(t.result.gait.headAboveFraction).toBeGreaterThan(0.5);
     expect(t.result.gait.distance).toBeGreaterThan(30);
+  });
+});
+
+describe('gait classes of the fixtures (shared/gait.ts)', () => {
+  // what each fixture gets under the rules fixed before looking at them
+  const classOf = (name: string) => traced(name, 1).summary.gait;
+
+  it('the stepper is a crawler: on two limbs 64% of the grounded steps, but its head is almost never the highest box', () => {
+    const g = classOf('stepper');
+    expect(g).toMatchObject({ class: 'crawler', torsoFlips: 0, headCounted: 1, pair: [11, 12] });
+    expect(g.headHighest).toBeLessThan(0.01);
+    expect(g.limbsOnly).toBeGreaterThan(0.8);
+    expect(g.carried).toBeLessThan(0.8);
+    expect(g.bodyDown).toBeLessThan(0.5);
+    expect(g.distance / g.bodyLength).toBeGreaterThan(10);
+  });
+
+  it('the toppler is a toppler: its head below the threshold for the last quarter', () => {
+    const g = classOf('toppler');
+    expect(g).toMatchObject({ class: 'toppler', lastQuarterBelow: true, endsBelow: true, torsoFlips: 0 });
+    expect(g.bodyDown).toBeGreaterThan(0.8);
+  });
+
+  it('the tumbler is a tumbler (19 turns), and so is the unguarded catapult (11)', () => {
+    expect(classOf('tumbler')).toMatchObject({ class: 'tumbler', torsoFlips: 19 });
+    expect(classOf('catapult')).toMatchObject({ class: 'tumbler', torsoFlips: 11 });
+  });
+
+  it('the hopper is a hopper: in the air 86% of the time, head on top, torso never turned over', () => {
+    const g = classOf('hopper');
+    expect(g).toMatchObject({ class: 'hopper', torsoFlips: 0 });
+    expect(g.airborne).toBeGreaterThan(0.8);
+    expect(g.headHighest).toBeGreaterThan(0.9);
+    expect(g.carried).toBeLessThan(0.8);
   });
 });
 
@@ -108,9 +169,20 @@ describe('upright trace', () => {
     expect(r.code).toBe(0);
     expect(r.out).toMatch(/replays its archived score exactly/);
     expect(r.out).toMatch(/head travelled 8\.\d\d m/);
+    expect(r.out).toMatch(/^gait: crawler — /m);
+    expect(r.out).toMatch(/a sample every 200 steps \(2 s\)/);
     const j = JSON.parse(run([String(id), '--db', db, '--json']).out);
     expect(j.replayed).toBe(j.fitness);
-    expect(j.samples.length).toBeGreaterThan(20);
+    // by default every step (dt = 10 ms): 12.5 s from 0.1 s, both ends included
+    expect(j.sampleSteps).toBe(1);
+    expect(j.samples).toHaveLength(1241);
+    expect(j.summary).toMatchObject({ torsoFlips: 0, gait: { class: 'crawler', torsoFlips: 0, pair: [11, 12] } });
+    const s = j.samples[600];
+    expect(Object.keys(s).sort()).toEqual(['bodyOnGround', 'counted', 'head', 'heightRatio', 'highest', 'limbsOnGround', 'onGround', 'speed', 't', 'threshold'].sort());
+    expect(s.t).toBeCloseTo(6.1, 9);
+    expect(s.threshold).toBeCloseTo(0.8 * j.z0, 12);
+    for (const g of j.samples.flatMap((x: { onGround: unknown[] }) => x.onGround)) expect(['HEAD', 'TORSO', 'LIMB']).toContain(g.type);
+    expect(run([String(id), '--db', db, '--json', '--every', '0.5']).out).toMatch(/"sampleSteps":50,/);
   });
 
   it('rejects an unknown creature and a bad interval with a message', () => {
