@@ -18,6 +18,8 @@ import { archivedLink, creatureApiUrl, parseRoute, selfContainedLink } from '../
 import { compareScores, sameBits } from '../client/viewer/verify.ts';
 import { loadSource } from '../client/viewer/source.ts';
 import { bits, engine as nodeEngine } from './helpers/engine.ts';
+import { loadFixture } from './helpers/fixtures.ts';
+import { traceCreature } from '../server/trace.ts';
 
 const params = evaluationParamsFor(presetParams('quick'), 0);
 let engine: Engine;
@@ -92,6 +94,30 @@ describe('Replay', () => {
       for (let s = r.settleSteps + 1; s <= r.totalSteps; s++) for (let i = 0; i < r.limbs; i++) if (r.contacts[s * r.limbs + i]) touched.add(i);
       expect(touched.size).toBe(r.result().gait.limbsTouched);
       expect(head).toBeGreaterThanOrEqual(0);
+    } finally {
+      r.dispose();
+    }
+  });
+});
+
+describe('Replay gait class', () => {
+  it("is the trace's, however the replay was scrubbed, and complete only once every state was passed", () => {
+    const { genome: stepper, params: p } = loadFixture('stepper');
+    const expected = traceCreature(engine, stepper, p, 1).summary.gait;
+    const r = new Replay(engine, stepper, p);
+    try {
+      r.advance(400);
+      expect(r.complete).toBe(false);
+      expect(r.gaitSummary().scoredSteps).toBe(400 - r.settleSteps);
+      r.seek(100); // back: re-simulates, the states already fed are not fed again
+      r.advance(50);
+      r.seek(r.totalSteps);
+      expect(r.complete).toBe(true);
+      expect(r.gaitSummary()).toEqual(expected);
+      expect(expected.class).toBe('crawler');
+      r.restart();
+      expect(r.complete).toBe(true);
+      expect(r.gaitSummary()).toEqual(expected);
     } finally {
       r.dispose();
     }

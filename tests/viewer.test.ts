@@ -23,6 +23,7 @@ import { randomGenome } from '../shared/random-genome.ts';
 import { Rng } from '../shared/rng.ts';
 import { type EvaluationResult, evaluate } from '../shared/simulate.ts';
 import { collectPageErrors } from './helpers/browser.ts';
+import { traceCreature } from '../server/trace.ts';
 import { engine as nodeEngine } from './helpers/engine.ts';
 import { gene, genome as makeGenome } from './helpers/genomes.ts';
 import { builtClient } from './helpers/client-build.ts';
@@ -146,6 +147,11 @@ describe.skipIf(SKIP)('creature viewer in Chromium', () => {
       expect(await text(page, 'replay-status')).toBe('verified');
       expect(await text(page, 'replay-score')).toBe(String(child.result.fitness));
       expect(await page.evaluate(() => window.__viewer!.frames)).toBeGreaterThan(1);
+      // the gait panel shows the class the trace gives, once the replay has passed every step
+      const gait = traceCreature(await nodeEngine(), child.genome, child.params, 1).summary.gait;
+      await expect.poll(() => page.getByTestId('gait-class').getAttribute('data-gait')).toBe(gait.class);
+      expect(await text(page, 'gait-class')).toBe(gait.class);
+      expect(await text(page, 'gait-class-figures')).toContain(`head on top${(100 * gait.headHighest).toFixed(1)} %`);
 
       // the canvas shows the scene and the creature
       await page.waitForTimeout(300); // let the follow camera settle a little

@@ -1,11 +1,14 @@
 /**
- * The gait panel: which limbs touch the ground when (one row per limb), the
- * head height against the threshold (1 − δ)·z0 of the fitness, and the gait
- * figures of the result. Drawn from the replay's recorded traces up to the
- * current step.
+ * The gait panel: the gait class (shared/gait.ts) and the figures that decide
+ * it, which limbs touch the ground when (one row per limb), the head height
+ * against the threshold (1 − δ)·z0 of the fitness, and the gait figures of
+ * the result. Drawn from the replay's recorded traces up to the current
+ * step; the class is final once the replay has passed every step (until
+ * then it reads "…" and the figures are those so far).
  */
 import type { LimbType } from '../../shared/genome.ts';
 import type { EvaluationResult } from '../../shared/simulate.ts';
+import type { GaitSummary } from '../../shared/gait.ts';
 import type { Replay } from './replay.ts';
 
 const TYPE_COLOUR: Record<LimbType, string> = { HEAD: '#c000c0', TORSO: '#6b6b6b', LIMB: '#1c9a3e' };
@@ -18,16 +21,22 @@ const GAP = 22;
 export class GaitPanel {
   private readonly canvas: HTMLCanvasElement;
   private readonly figures: HTMLElement;
+  private readonly gaitClass: HTMLElement;
+  private readonly classFigures: HTMLElement;
   private readonly types: readonly LimbType[];
 
   constructor(root: HTMLElement, types: readonly LimbType[]) {
     this.types = types;
     root.innerHTML = `
       <h2>Gait</h2>
+      <p class="gait-class">class <strong data-testid="gait-class" data-gait="">…</strong> <span class="muted" data-testid="gait-class-note"></span></p>
+      <dl class="gait-figures" data-testid="gait-class-figures"></dl>
       <canvas class="gait-canvas" data-testid="gait-canvas"></canvas>
       <dl class="gait-figures" data-testid="gait-figures"></dl>`;
     this.canvas = root.querySelector('canvas')!;
-    this.figures = root.querySelector('dl')!;
+    this.figures = root.querySelector('[data-testid="gait-figures"]')!;
+    this.gaitClass = root.querySelector('[data-testid="gait-class"]')!;
+    this.classFigures = root.querySelector('[data-testid="gait-class-figures"]')!;
     this.canvas.style.height = `${this.height()}px`;
   }
 
@@ -125,6 +134,31 @@ export class GaitPanel {
     ctx.fillText(end, LEFT + plotW - ctx.measureText(end).width, t0 + TRACE_H + 8);
 
     this.drawFigures(result, replay);
+    this.drawClass(replay.gaitSummary(), replay.complete);
+  }
+
+  private drawClass(g: GaitSummary, complete: boolean): void {
+    const name = complete ? g.class : '…';
+    if (this.gaitClass.textContent !== name) {
+      this.gaitClass.textContent = name;
+      this.gaitClass.dataset.gait = complete ? g.class : '';
+      const note = this.gaitClass.parentElement!.querySelector('[data-testid="gait-class-note"]')!;
+      note.textContent = complete ? '' : '(when the replay has passed every step; the figures so far)';
+    }
+    const pct = (x: number) => `${(100 * x).toFixed(1)} %`;
+    const pair = g.pair.length ? g.pair.join(' + ') : '—';
+    const rows: [string, string, string][] = [
+      ['head on top', pct(g.headHighest), 'share of scored steps with the head the highest box (by its centre); a biped needs ≥ 80 %'],
+      ['on ≤ 2 limbs only', pct(g.limbsOnly), 'share of grounded steps with only LIMB boxes on the ground, at most two; a biped needs ≥ 80 %'],
+      [`carried by ${pair}`, pct(g.carried), 'share of grounded steps whose ground set is within the two limbs most often on the ground; a biped needs ≥ 80 %'],
+      ['torso or head down', pct(g.bodyDown), 'share of grounded steps with the torso or the head on the ground; a crawler has ≥ 50 %'],
+      ['airborne', pct(g.airborne), 'share of scored steps with nothing on the ground; a hopper has ≥ 30 %'],
+      ['torso turned over', String(g.torsoFlips), 'times the torso turned over; a biped 0, a tumbler ≥ 2'],
+      ['travelled', `${(g.bodyLength > 0 ? g.distance / g.bodyLength : 0).toFixed(1)} body lengths`, `net horizontal head displacement ${g.distance.toFixed(2)} m over the body length ${g.bodyLength.toFixed(2)} m (the initial pose's largest horizontal extent); under one: a stander`],
+      ['head low at the end', g.lastQuarterBelow ? 'the last quarter' : g.endsBelow ? 'the last step' : 'no', 'the head below (1 − δ)·z0 through the last quarter (a toppler), or at the last step (a toppler if counted < 50 %)'],
+    ];
+    const html = rows.map(([k, v, t]) => `<dt title="${t}">${k}</dt><dd>${v}</dd>`).join('');
+    if (this.classFigures.innerHTML !== html) this.classFigures.innerHTML = html;
   }
 
   private drawFigures(r: EvaluationResult, replay: Replay): void {

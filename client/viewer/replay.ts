@@ -8,6 +8,8 @@
  * not hold the C kernel's or the fitness accumulator's state, and starting
  * over is exact by construction. The recorded traces stay valid across a
  * restart because every replay of the same creature passes the same states.
+ * The gait accumulator (shared/gait.ts) is fed the same way, once per state,
+ * so its class is the one `trace` and the dashboard give.
  *
  * Timeline position p = the number of physics steps taken (stepIndex). The
  * evaluation's last call to step() scores the final state without stepping
@@ -19,6 +21,7 @@ import type { Genome } from '../../shared/genome.ts';
 import type { EvaluationParams } from '../../shared/params.ts';
 import { STATE_STRIDE } from '../../shared/kernel.ts';
 import { type EvaluationResult, Simulation } from '../../shared/simulate.ts';
+import { GaitAccumulator, type GaitSummary } from '../../shared/gait.ts';
 
 export class Replay {
   sim: Simulation;
@@ -30,10 +33,13 @@ export class Replay {
   readonly contacts: Uint8Array;
   /** Head centre height (m) in the state after s steps. */
   readonly headHeight: Float64Array;
+  /** The gait figures, fed every recorded state once. */
+  readonly gait: GaitAccumulator;
   /** Highest step whose traces are recorded. */
   recorded = 0;
   /** Simulations built so far (1 + restarts), for tests and the HUD. */
   runs = 1;
+  private ended = false;
 
   constructor(
     private readonly engine: Engine,
@@ -48,6 +54,7 @@ export class Replay {
     this.dt = params.sim.dt;
     this.contacts = new Uint8Array((this.totalSteps + 1) * this.limbs);
     this.headHeight = new Float64Array(this.totalSteps + 1);
+    this.gait = GaitAccumulator.for(this.sim);
     this.record();
   }
 
@@ -84,6 +91,7 @@ export class Replay {
     if (s > this.recorded || s === 0) {
       this.contacts.set(this.sim.touching, s * this.limbs);
       this.headHeight[s] = this.sim.state[this.sim.headIndex * STATE_STRIDE + 1];
+      this.gait.observe(this.sim); // once per state: it ignores one it has seen
       if (s > this.recorded) this.recorded = s;
     }
   }
@@ -132,6 +140,17 @@ export class Replay {
 
   result(): EvaluationResult {
     return this.sim.result();
+  }
+
+  /** Every state of the evaluation is recorded: the whole run, or up to where a guard ended it (remembered across restarts). */
+  get complete(): boolean {
+    if (this.sim.finished) this.ended = true;
+    return this.ended || this.recorded >= this.totalSteps;
+  }
+
+  /** The gait figures over the states recorded so far, and their class (final once complete). */
+  gaitSummary(): GaitSummary {
+    return this.gait.summary();
   }
 
   dispose(): void {
