@@ -18,6 +18,7 @@ import { WorkerPool } from './pool.ts';
 import type { Evaluator } from './evaluator.ts';
 import { evolve } from './evolve.ts';
 import { progressPrinter } from './progress.ts';
+import { cmdPhenotype } from './phenotype.ts';
 import { alifeCsv } from '../shared/genealogy.ts';
 import type { GalleryRun } from '../shared/gallery.ts';
 import { PRESET_NAMES, PRESETS, type PresetName, applySettings, evaluationParamsFor, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
@@ -33,6 +34,9 @@ commands:
                                         print a JSON array of K valid random genomes (born in world W)
   evaluate FILE|- [--generation G] [--build B] [--dt DT] [--world W]
                                         score a genome (or an array of genomes) from a JSON file or stdin
+  phenotype FILE|- [--world W] [--generation G] [--index K]
+                                        print a genome's developed body, brain and evaluation parameters
+                                        as JSON, for another engine (the ODE oracle, docs/oracle.md)
   evolve --preset P [--world W] [--population N] [--generations G] [--elite E] [--seed S] [--workers W] [--db PATH] [--redis URL]
          [--set PATH=VALUE]...          breed a new run; progress on stderr, a JSON summary on stdout
                                         (--world authors: the paper's own world and printed f_min, docs/RESULTS.md)
@@ -53,6 +57,9 @@ commands:
                                         the K (default 5) best distinct scores of the last, with all
                                         their ancestors; --keep: the runs of that gallery file first, as they are
   gallery --import FILE [--db PATH]     add a gallery file's runs to an archive now
+  stats --preset P --random N [--seed S] [--generation G] [--world W] [--engine rapier|ode] [--workers W] [--set PATH=VALUE]... [--json]
+                                        score N random creatures (a run's first N generation-0 tries) by P's fitness at
+                                        generation G: count, mean, sd, median, max, share ≥ 0.5 and ≥ 10, flagged
   runs [--db PATH] [--json]             list runs
   export RUN_ID [--db PATH] [--format jsonl|alife]
                                         one JSON line per creature, or the ALife phylogeny CSV
@@ -245,6 +252,57 @@ async function cmdResume(args: string[]): Promise<void> {
     throw new UsageError(`run ${runId} is already finished`);
   }
   await runWithPool(archive, runId, workers, redis);
+}
+
+async function cmdStats(args: string[]): Promise<void> {
+  const { values } = parseArgs({
+    args,
+    options: {
+      preset: { type: 'string' },
+      random: { type: 'string' },
+      seed: { type: 'string' },
+      generation: { type: 'string' },
+      world: { type: 'string' },
+      engine: { type: 'string' },
+      workers: { type: 'string' },
+      set: { type: 'string', multiple: true },
+      json: { type: 'boolean' },
+    },
+    strict: true,
+  });
+  const preset = values.preset as PresetName | undefined;
+  if (!preset || !PRESET_NAMES.includes(preset)) throw new UsageError(`--preset must be one of ${PRESET_NAMES.join(', ')}`);
+  const count = intOption(values.random, 'random', undefined, 1, 1_000_000);
+  const seed = intOption(values.seed, 'seed', 1, 0, 2 ** 31 - 1);
+  const generation = intOption(values.generation, 'generation', 0, 0, 100000);
+  const workers = values.workers === undefined ? undefined : intOption(values.workers, 'workers', undefined, 1, 256);
+  const world = worldOption(values.world);
+  const engine = values.engine ?? 'rapier';
+  if (engine !== 'rapier' && engine !== 'ode') throw new UsageError(`--engine must be rapier or ode, got "${engine}"`);
+  let params;
+  try {
+    params = applySettings(presetParams(preset, {}, world), values.set ?? []);
+  } catch (e) {
+    throw new UsageError(`invalid parameters: ${(e as Error).message}`);
+  }
+  const kernel = await loadNodeKernel();
+  const { randomStats } = await import('./stats.ts');
+  const pool = await WorkerPool.create(workers === undefined ? {} : { workers });
+  let stats;
+  try {
+    ({ stats } = await randomStats(pool, params, { seed, count, generation, kernel }));
+  } finally {
+    await pool.close();
+  }
+  const out = { preset, world, engine, seed, generation, ...stats };
+  if (values.json) process.stdout.write(JSON.stringify(out) + '\n');
+  else {
+    const pct = (x: number) => `${(100 * x).toFixed(2)}%`;
+    process.stdout.write(
+      `${count} random creatures, ${preset} at generation ${generation}, ${world} world (${engine}): mean ${stats.mean.toPrecision(4)}, sd ${stats.sd.toPrecision(4)}, ` +
+        `median ${stats.median.toPrecision(4)}, max ${stats.max.toPrecision(4)}, ≥ 0.5: ${pct(stats.shareAtLeast['0.5'])}, ≥ 10: ${pct(stats.shareAtLeast['10'])}, flagged ${stats.flagged}\n`,
+    );
+  }
 }
 
 async function cmdRuns(args: string[]): Promise<void> {
@@ -559,10 +617,14 @@ async function main(argv: string[]): Promise<void> {
       return cmdRandom(rest);
     case 'evaluate':
       return cmdEvaluate(rest);
+    case 'phenotype':
+      return cmdPhenotype(rest);
     case 'evolve':
       return cmdEvolve(rest);
     case 'resume':
       return cmdResume(rest);
+    case 'stats':
+      return cmdStats(rest);
     case 'runs':
       return cmdRuns(rest);
     case 'serve':

@@ -181,6 +181,58 @@ describe('damage (eq. 1–3)', () => {
   });
 });
 
+describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
+  it('strictThreshold: a head exactly at (1 − δ)·z0 counts under the printed ≥, not under the code\'s >', () => {
+    expect(headThreshold(0.8, 1, 0.2, true)).toBe(0);
+    expect(headThreshold(0.8000001, 1, 0.2, true)).toBe(0.8000001);
+    const run = (strictThreshold?: boolean) => {
+      const acc = new FitnessAccumulator(headOnly, SCHED, params({ strictThreshold }), 0.1);
+      acc.prime(frame(1, { head: [0, 1, 0] }));
+      acc.step(frame(1, { head: [1, 0.8, 0] })); // exactly at the threshold
+      acc.step(frame(1, { head: [2, 1, 0] }));
+      return acc.result();
+    };
+    // printed: Σ = 0.8·1 + 1·1 = 1.8, times the displacement 2 → 3.6; strict: only the second step, 1·1·2 = 2
+    expect(run().area).toBeCloseTo(3.6, 12);
+    expect(run(true).area).toBeCloseTo(2, 12);
+    expect(run(true).gait.headAboveFraction).toBe(0.5);
+  });
+
+  it('maxStepMotion: a step in which the head moved 1 m or more is not counted', () => {
+    const acc = new FitnessAccumulator(headOnly, SCHED, params({ maxStepMotion: 1 }), 0.1);
+    acc.prime(frame(1, { head: [0, 1, 0] }));
+    acc.step(frame(1, { head: [0.5, 1, 0] })); // 0.5 m: counted
+    acc.step(frame(1, { head: [1.5, 1, 0] })); // 1 m: not counted (the code wants < 1 m)
+    acc.step(frame(1, { head: [1.5, 1, 0.9] })); // 0.9 m: counted
+    // Σ = (0.5, 0.9); p_n − p_0 = (1.5, 0.9) → A = 0.75 + 0.81 = 1.56
+    const r = acc.result();
+    expect(r.area).toBeCloseTo(1.56, 12);
+    expect(r.gait.headAboveFraction).toBeCloseTo(2 / 3, 12);
+    // a vertical jump counts as motion too (the head's whole displacement)
+    const up = new FitnessAccumulator(headOnly, SCHED, params({ maxStepMotion: 1 }), 0.1);
+    up.prime(frame(1, { head: [0, 1, 0] }));
+    up.step(frame(1, { head: [0.1, 2.2, 0] }));
+    expect(up.result().area).toBe(0);
+  });
+
+  it("authorsAngularDamage 'vertical': only the vertical spin, with the box's body-frame moment about its own vertical axis", () => {
+    const limbs: LimbMass[] = [{ type: 'TORSO', mass: 2, inertia: [1, 2, 3] }, headOnly[0]];
+    const hit = (authorsAngularDamage?: 'vertical' | 'all-axes') => {
+      const acc = new FitnessAccumulator(limbs, SCHED, params({ variant: 'authors-code', exemptLimbs: 0, authorsAngularDamage }), 0.01);
+      acc.prime(frame(2, { head: [0, 1, 0] }));
+      // spins reverse about x (by 1 rad/s) and about y (by 2 rad/s)
+      acc.step(frame(2, { head: [0, 1, 0], angvel: [1, 2, 0, 0, 0, 0] }));
+      acc.step(frame(2, { head: [0, 1, 0], angvel: [-1, -2, 0, 0, 0, 0], touching: [1, 0] }));
+      return acc.result().damageByLimb[0];
+    };
+    // vertical: c = I_yy·ω_y·ω'_y = 2·(−2)·2 = −8 < −θ → 8/0.1 = 80; the x spin is not tested
+    expect(hit('vertical')).toBeCloseTo(80, 10);
+    // all axes (unrotated, J = diag(1, 2, 3)): 1·1/0.1 + 8/0.1 = 90
+    expect(hit('all-axes')).toBeCloseTo(90, 10);
+    expect(hit(undefined)).toBeCloseTo(90, 10);
+  });
+});
+
 describe('per-generation schedule', () => {
   it('T_g = 7.5 + 0.5 g s, θ_g = 0.1 (1 − g/100)² + 1e-6, μ_g = 0.5 + 0.15 g', () => {
     const f = DEFAULT_FITNESS_PARAMS;
