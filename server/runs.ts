@@ -43,7 +43,8 @@ export class RunError extends Error {
 
 /** Turns a validated POST /api/runs body into the run's full parameter set; throws RunError 400 naming the field when they do not fit together. */
 export function paramsFromRequest(r: CreateRunRequest): EvolutionParams {
-  const base = presetParams(r.preset);
+  const world = r.world ?? 'metric';
+  const base = presetParams(r.preset, {}, world);
   const o: Partial<EvolutionParams> = {};
   if (r.population !== undefined) o.population = r.population;
   if (r.generations !== undefined) o.generations = r.generations;
@@ -68,7 +69,7 @@ export function paramsFromRequest(r: CreateRunRequest): EvolutionParams {
   const merged = { ...o, sim, fitness, selection, operators };
   let params: EvolutionParams;
   try {
-    params = presetParams(r.preset, merged);
+    params = presetParams(r.preset, merged, world);
   } catch (e) {
     if (!(e instanceof z.ZodError)) throw e;
     const issue = e.issues[0];

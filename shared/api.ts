@@ -4,9 +4,11 @@
  * docs/api.md describes the endpoints.
  */
 import { z } from 'zod';
+import { GAIT_CLASSES } from './gait.ts';
 import { PRESET_NAMES } from './evolution.ts';
 import { FITNESS_VARIANTS, RAPIER_BUILDS, evaluationParamsSchema } from './params.ts';
 import { genomeSchema } from './genome.ts';
+import { WORLD_NAMES } from './worlds.ts';
 
 const int = z.number().int();
 
@@ -20,6 +22,8 @@ export const MAX_RUN_CREATURES = 1_000_000;
 export const createRunSchema = z
   .object({
     preset: z.enum(PRESET_NAMES),
+    /** The world the preset runs in (shared/worlds.ts); absent: metric. */
+    world: z.enum(WORLD_NAMES).optional(),
     seed: int.min(0).max(2 ** 31 - 1).optional(),
     population: int.min(2).max(5000).optional(),
     generations: int.min(1).max(1000).optional(),
@@ -142,6 +146,36 @@ export const creatureSchema = creatureSummarySchema.extend({
   evaluation: evaluationParamsSchema,
 });
 export type CreatureDto = z.infer<typeof creatureSchema>;
+
+/** The gait class of a creature and its figures (shared/gait.ts GaitSummary). */
+export const gaitSummarySchema = z.object({
+  class: z.enum(GAIT_CLASSES),
+  scoredSteps: int,
+  groundedSteps: int,
+  headHighest: z.number(),
+  headCounted: z.number(),
+  airborne: z.number(),
+  limbsOnly: z.number(),
+  pair: z.array(int),
+  carried: z.number(),
+  bodyDown: z.number(),
+  torsoFlips: int,
+  distance: z.number(),
+  bodyLength: z.number(),
+  lastQuarterBelow: z.boolean(),
+  endsBelow: z.boolean(),
+});
+export type GaitSummaryDto = z.infer<typeof gaitSummarySchema>;
+
+/** GET /api/creatures/:id/gait: its class from a replay; gait null (with a note) when it cannot be simulated. */
+export const creatureGaitSchema = z.object({
+  creature: int,
+  gait: gaitSummarySchema.nullable(),
+  /** The replayed fitness equals the archived one; null when nothing was replayed. */
+  verified: z.boolean().nullable(),
+  note: z.string().optional(),
+});
+export type CreatureGaitDto = z.infer<typeof creatureGaitSchema>;
 
 const NUMERIC = /^[+-]?(\d+\.?\d*|\.\d+)(e[+-]?\d+)?$/i;
 /**

@@ -29,6 +29,19 @@ describe('evolve --set PATH=VALUE', () => {
 });
 
 describe('POST /api/runs overrides', () => {
+  it("a world: the authors' world's physics and printed f_min, the request's overrides on top", async () => {
+    const { paramsFromRequest } = await import('../server/runs.ts');
+    const { createRunSchema } = await import('../shared/api.ts');
+    const p = paramsFromRequest(createRunSchema.parse({ preset: 'paper-b', world: 'authors', maxMotorForce: 500 }));
+    expect(p.world).toBe('authors');
+    expect(p.minScore).toBe(0.5);
+    expect(p.sim.massLaw).toBe('authors');
+    expect(p.sim.dt).toBe(0.001);
+    expect(p.sim.maxMotorForce).toBe(500);
+    expect(p.fitness.strictThreshold).toBe(true);
+    expect(createRunSchema.safeParse({ preset: 'paper-b', world: 'mars' }).success).toBe(false);
+  });
+
   it('map each request field onto the stored parameters, the upright rule included', async () => {
     const { paramsFromRequest } = await import('../server/runs.ts');
     const { createRunSchema } = await import('../shared/api.ts');

@@ -7,11 +7,12 @@
 import { type CreateRunRequest, createRunSchema } from '../../shared/api.ts';
 import { type EvolutionParams, PRESETS, PRESET_NAMES, type PresetName, presetParams } from '../../shared/evolution.ts';
 import { FITNESS_VARIANTS, RAPIER_BUILDS } from '../../shared/params.ts';
+import { WORLDS, WORLD_NAMES, type WorldName } from '../../shared/worlds.ts';
 import { ApiError, createRun } from './api.ts';
 import { h } from './dom.ts';
 import type { RunDto } from '../../shared/api.ts';
 
-type Key = Exclude<keyof CreateRunRequest, 'preset' | 'seed'>;
+type Key = Exclude<keyof CreateRunRequest, 'preset' | 'seed' | 'world'>;
 
 interface Field {
   key: Key;
@@ -62,6 +63,11 @@ export function newRunForm(onCreated: (run: RunDto) => void): HTMLFormElement {
     { name: 'preset', 'data-testid': 'preset-select' },
     ...PRESET_NAMES.map((p) => h('option', { value: p, selected: p === 'quick' }, p)),
   );
+  const world = h(
+    'select',
+    { name: 'world', 'data-testid': 'world-select', title: 'the physical world the creatures are born into and scored in' },
+    ...WORLD_NAMES.map((w) => h('option', { value: w, selected: w === 'metric' }, w)),
+  );
   const description = h('p', { class: 'preset-description', 'data-testid': 'preset-description' });
   const seed = h('input', { type: 'number', name: 'seed', min: 0, max: 2 ** 31 - 1, step: 1, 'data-testid': 'param-seed', value: randomSeed() });
   const error = h('p', { class: 'form-error', 'data-testid': 'new-run-error', role: 'alert', hidden: true });
@@ -85,7 +91,7 @@ export function newRunForm(onCreated: (run: RunDto) => void): HTMLFormElement {
     return row;
   };
 
-  const presetValues = () => presetParams(preset.value as PresetName);
+  const presetValues = () => presetParams(preset.value as PresetName, {}, world.value as WorldName);
   const shown = (v: number | string | null) => (v === null ? '' : String(v));
   const markChanged = (f: Field) => {
     const row = rows.get(f.key)!;
@@ -98,9 +104,10 @@ export function newRunForm(onCreated: (run: RunDto) => void): HTMLFormElement {
       inputs.get(f.key)!.value = shown(f.value(p));
       markChanged(f);
     }
-    description.textContent = PRESETS[preset.value as PresetName].description;
+    description.textContent = `${PRESETS[preset.value as PresetName].description}; in the ${world.value} world: ${WORLDS[world.value as WorldName].description}`;
   };
   preset.addEventListener('change', applyPreset);
+  world.addEventListener('change', applyPreset);
 
   const groups = (Object.keys(GROUPS) as (keyof typeof GROUPS)[]).map((g) =>
     h('fieldset', { class: 'params' }, h('legend', {}, GROUPS[g]), ...FIELDS.filter((f) => f.group === g).map(fieldRow)),
@@ -120,6 +127,7 @@ export function newRunForm(onCreated: (run: RunDto) => void): HTMLFormElement {
     { class: 'new-run', 'data-testid': 'new-run-form', novalidate: true },
     h('h2', {}, 'New run'),
     h('label', { class: 'param preset' }, h('span', { class: 'param-name' }, 'preset'), preset),
+    h('label', { class: 'param preset' }, h('span', { class: 'param-name' }, 'world'), world),
     description,
     h('details', { class: 'param-panel', 'data-testid': 'param-panel', open: true }, h('summary', {}, 'parameters'), ...groups),
     h('div', { class: 'form-actions' }, submit, h('button', { type: 'button', onclick: applyPreset, 'data-testid': 'reset-params' }, 'reset to preset')),
@@ -140,6 +148,7 @@ export function newRunForm(onCreated: (run: RunDto) => void): HTMLFormElement {
   const request = (): CreateRunRequest | null => {
     const p = presetValues();
     const body: Record<string, unknown> = { preset: preset.value };
+    if (world.value !== 'metric') body.world = world.value;
     if (seed.value.trim() !== '') body.seed = Number(seed.value);
     for (const f of FIELDS) {
       const raw = inputs.get(f.key)!.value.trim();
