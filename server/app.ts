@@ -16,6 +16,7 @@ import { z } from 'zod';
 import { Archive, type CreatureRecord, type RunRecord, creatureFields } from './archive.ts';
 import type { Evaluator } from './evaluator.ts';
 import { type FirstStartResult, importGalleryOnFirstStart } from './gallery.ts';
+import { GaitBusyError, GaitService, type GaitServiceOptions } from './gait-service.ts';
 import { WorkerPool } from './pool.ts';
 import { loadNodeKernel } from './node-engine.ts';
 import { RunError, RunManager, type RunEvent } from './runs.ts';
@@ -65,6 +66,8 @@ export interface ServerOptions {
   gallery?: string | null;
   /** Where the server's one-line notices go (default stderr). */
   log?: (line: string) => void;
+  /** The gait classes' worker pool and cache (server/gait-service.ts; default: one thread, started on the first request). */
+  gait?: GaitServiceOptions;
 }
 
 export interface UprightServer {
@@ -324,6 +327,22 @@ async function listen(
     })
     .all(methodNotAllowed('GET, HEAD'));
 
+  // The gait class needs a replay: computed off the event loop on first request, then cached (server/gait-service.ts).
+  const gaits = new GaitService(o.gait);
+  api
+    .route('/creatures/:id/gait')
+    .get(noQuery, async (req, res) => {
+      const c = creature(req);
+      const params = evaluationParamsFor(evolutionParamsSchema.parse(archive.getRun(c.runId)!.params), c.generation);
+      try {
+        res.json(await gaits.gaitOf(c, params));
+      } catch (e) {
+        if (e instanceof GaitBusyError) throw new HttpError(503, e.message, undefined, { 'Retry-After': '2' });
+        throw e;
+      }
+    })
+    .all(methodNotAllowed('GET, HEAD'));
+
   api
     .route('/creatures/:id/genome')
     .get(noQuery, (req, res) => {
@@ -555,6 +574,7 @@ async function listen(
         await manager.close();
         server.closeAllConnections();
         await new Promise<void>((r) => server.close(() => r()));
+        await gaits.close();
         if (!o.evaluator) await evaluator.close();
         archive.close();
       })();

@@ -12,6 +12,7 @@ import { builtClient } from './helpers/client-build.ts';
 import { InlineEvaluator } from '../server/evaluator.ts';
 import { chromiumAvailable, collectPageErrors, launchChromium } from './helpers/browser.ts';
 import { call, tempDir, waitFor } from './helpers/server.ts';
+import { GAIT_CLASSES } from '../shared/gait.ts';
 
 const tmp = tempDir('upright-dashboard-');
 let server: UprightServer;
@@ -122,12 +123,32 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
       `genealogy.html?creature=${last.bestCreatureId}`,
     );
 
+    // each row's gait class, from a replay on the server, as the API gives it
+    expect(await page.locator('[data-testid="best-creatures"] thead th').allTextContents()).toContain('gait');
+    const gaitOf = (table: string, id: number) => page.locator(`[data-testid="${table}"] [data-testid="gait-cell"][data-creature="${id}"]`);
+    await expect.poll(() => gaitOf('best-creatures', last.bestCreatureId).getAttribute('data-gait'), { timeout: 60_000 }).toMatch(/^[a-z]+$/);
+    const api = (await call(server.url, 'GET', `/api/creatures/${last.bestCreatureId}/gait`)).body;
+    expect(GAIT_CLASSES).toContain(api.gait.class);
+    expect(await gaitOf('best-creatures', last.bestCreatureId).textContent()).toBe(api.gait.class);
+    expect(await gaitOf('best-creatures', last.bestCreatureId).getAttribute('title')).toMatch(new RegExp(`^${api.gait.class}: head on top \\d+ % of the time`));
+    const top = page.locator('[data-testid="top-creatures"] [data-testid="gait-cell"]');
+    await top.last().scrollIntoViewIfNeeded();
+    await expect.poll(async () => (await top.evaluateAll((tds) => tds.map((td) => td.getAttribute('data-gait')))).every((g) => GAIT_CLASSES.includes(g as never)), { timeout: 60_000 }).toBe(true);
+    page.on('response', (r) => {
+      if (r.url().includes('/gait')) errors.push(`asked again: ${r.url()}`); // known classes are not asked for again
+    });
+    await page.mouse.wheel(0, -2000);
+
     await best.click();
     await page.waitForURL(new RegExp(`/c/${runId}/${last.bestCreatureId}$`));
     expect(new URL(page.url()).pathname).toBe(`/c/${runId}/${last.bestCreatureId}`);
     const status = page.getByTestId('replay-status');
     await status.waitFor({ timeout: 60_000 });
     expect(await status.textContent()).toBeTruthy();
+    // the viewer's gait panel gives the class the table gave
+    await page.waitForFunction(() => window.__viewer?.state === 'ready');
+    await page.evaluate(() => window.__viewer!.finish());
+    await expect.poll(() => page.getByTestId('gait-class').getAttribute('data-gait')).toBe(api.gait.class);
     expect(unexpected(errors)).toEqual([]);
     await page.close();
   });

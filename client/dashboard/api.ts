@@ -7,9 +7,11 @@ import { ApiError, requestJson } from '../common/api.ts';
 import type { z } from 'zod';
 import {
   type CreateRunRequest,
+  type CreatureGaitDto,
   type CreatureSummaryDto,
   type GenerationStatsDto,
   type RunDto,
+  creatureGaitSchema,
   creatureListSchema,
   generationStatsListSchema,
   runListSchema,
@@ -38,6 +40,8 @@ export const generations = (id: number): Promise<GenerationStatsDto[]> => reques
 export const topCreatures = (id: number, limit: number, generation?: number): Promise<CreatureSummaryDto[]> =>
   request(creatureListSchema, `runs/${id}/creatures?sort=fitness&order=desc&limit=${limit}${generation === undefined ? '' : `&generation=${generation}`}`);
 export const eventsUrl = (id: number) => apiUrl(`runs/${id}/events`);
+/** The creature's gait class, from a replay on the server (slow the first time: see gait.ts). */
+export const creatureGait = (id: number): Promise<CreatureGaitDto> => request(creatureGaitSchema, `creatures/${id}/gait`);
 
 /** Links the dashboard hands out, relative to the page: the viewer, the genealogy page, the genome download. */
 export const viewerHref = (runId: number, creatureId: number) => new URL(`c/${runId}/${creatureId}`, document.baseURI).pathname;

@@ -1,11 +1,13 @@
 /**
  * The best creatures of a run: the best of each generation (newest first)
- * and the run's top creatures, each with links to the viewer
+ * and the run's top creatures, each with its gait class (./gait.ts: asked
+ * of the server when the row comes into view) and links to the viewer
  * (/c/RUN/CREATURE), the genealogy page and the genome download.
  */
 import type { CreatureSummaryDto, GenerationStatsDto } from '../../shared/api.ts';
 import { genealogyHref, genomeHref, viewerHref } from './api.ts';
 import { fill, h } from './dom.ts';
+import { GAIT_HEADER_TITLE, gaitCell } from './gait.ts';
 import { score } from './format.ts';
 
 const links = (runId: number, creatureId: number, generation: number, kind: 'best' | 'top') =>
@@ -31,7 +33,7 @@ export function renderBestByGeneration(el: HTMLElement, runId: number, stats: re
     h(
       'table',
       { class: 'table', 'data-testid': 'best-creatures' },
-      h('thead', {}, h('tr', {}, h('th', { class: 'num' }, 'generation'), h('th', { class: 'num' }, 'best'), h('th', { class: 'num' }, 'mean ± sd'), screening && h('th', { class: 'num' }, 'screening'), h('th', {}, 'best creature'))),
+      h('thead', {}, h('tr', {}, h('th', { class: 'num' }, 'generation'), h('th', { class: 'num' }, 'best'), h('th', { class: 'num' }, 'mean ± sd'), screening && h('th', { class: 'num' }, 'screening'), h('th', { title: GAIT_HEADER_TITLE }, 'gait'), h('th', {}, 'best creature'))),
       h(
         'tbody',
         {},
@@ -43,6 +45,7 @@ export function renderBestByGeneration(el: HTMLElement, runId: number, stats: re
             h('td', { class: 'num' }, score(s.best)),
             h('td', { class: 'num' }, `${score(s.mean)} ± ${score(s.sd)}`),
             screening && h('td', { class: 'num muted' }, s.screeningTries === null ? '' : `${s.screeningTries} tries, mean ${score(s.screeningMean)}`),
+            gaitCell(s.bestCreatureId!),
             h('td', {}, links(runId, s.bestCreatureId!, s.generation, 'best')),
           ),
         ),
@@ -71,6 +74,7 @@ export function renderTop(el: HTMLElement, runId: number, top: readonly Creature
           h('th', {}, 'operator'),
           h('th', { class: 'num', title: 'share of the scored time with the head high' }, 'head above'),
           h('th', { class: 'num' }, 'distance (m)'),
+          h('th', { title: GAIT_HEADER_TITLE }, 'gait'),
           h('th', {}, 'flags'),
           h('th', {}, 'creature'),
         ),
@@ -88,6 +92,7 @@ export function renderTop(el: HTMLElement, runId: number, top: readonly Creature
             h('td', {}, c.operator),
             h('td', { class: 'num' }, `${Math.round(c.gait.headAboveFraction * 100)} %`),
             h('td', { class: 'num' }, score(c.gait.distance)),
+            gaitCell(c.id),
             h('td', { class: 'muted' }, c.flags.join(', ')),
             h('td', {}, links(runId, c.id, c.generation, 'top')),
           ),
