@@ -76,7 +76,9 @@ function creatureInput(runId: number, generation: number, index: number, child: 
     limbs: r.limbs,
     gait: r.gait,
     flags: r.flags,
-    notes: attempts > 1 && r.flags.length === 0 ? [...r.notes, `evaluated on attempt ${attempts}`] : r.notes,
+    // Every creature scored on a later attempt says so, a guard-flagged one too ('fell', 'joint-failure', ...);
+    // an evaluation-error is the attempts themselves, and its notes already give each one's reason.
+    notes: attempts > 1 && !r.flags.includes('evaluation-error') ? [...r.notes, `evaluated on attempt ${attempts}`] : r.notes,
     parentA: child.parentA,
     parentB: child.parentB,
     operator: child.operator,

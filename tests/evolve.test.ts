@@ -103,7 +103,33 @@ describe('evolution', () => {
     const c = archive.creatureAt(run.id, 0, 3)!;
     expect(c.fitness).toBe(0);
     expect(c.flags).toContain('evaluation-error');
+    expect(c.notes).not.toContain('evaluated on attempt 2');
     expect(archive.creaturesOf(run.id, 1)).toHaveLength(6);
+    archive.close();
+  });
+
+  it('a creature scored on a second attempt says so in its notes, a guard-flagged one too', async () => {
+    const archive = Archive.open(join(dir, 'second-attempt.db'));
+    const params = presetParams('quick', { population: 4, elite: 1, generations: 1 });
+    const run = archive.createRun({ preset: 'quick', seed: 6, params });
+    const inline = new InlineEvaluator();
+    // Creatures 1 and 2 "were redelivered"; creature 2's result is also flagged by a guard, as 'fell' or
+    // 'joint-failure' flag creatures that still score.
+    const redelivered: Evaluator = {
+      concurrency: 1,
+      close: () => inline.close(),
+      map: (jobs, onResult, signal) =>
+        inline.map(jobs, (o) => {
+          const i = Number(o.key.slice(o.key.lastIndexOf(':') + 1));
+          if (i === 0) return onResult(o);
+          return onResult({ ...o, attempts: 2, result: i === 2 ? { ...o.result, flags: ['joint-failure'] } : { ...o.result, flags: [] } });
+        }, signal),
+    };
+    expect((await evolve({ archive, evaluator: redelivered, kernel, runId: run.id })).status).toBe('finished');
+    expect(archive.creatureAt(run.id, 0, 0)!.notes).not.toContain('evaluated on attempt 2');
+    expect(archive.creatureAt(run.id, 0, 1)!.notes).toContain('evaluated on attempt 2');
+    expect(archive.creatureAt(run.id, 0, 2)!.flags).toEqual(['joint-failure']);
+    expect(archive.creatureAt(run.id, 0, 2)!.notes).toContain('evaluated on attempt 2');
     archive.close();
   });
 

@@ -131,32 +131,45 @@ describe('evolve --redis with worker processes', () => {
     const q = new Queue('upright', { connection: { url: redisUrl } });
     closers.push(() => q.close());
     const client = await q.client;
-    // Kill the first worker seen starting a job, right as it starts: a worker's first job also loads
-    // its engine, so it is well under way when the SIGKILL lands.
+    // Kill a worker running a job, the job it started last. An evaluation is quick, so it may have
+    // finished between the look and the SIGKILL: once the worker is dead its job says which
+    // (finished by it, on its first start), and then a fresh worker takes its place and we look again.
+    const live = () => workers.filter((w) => w.proc.exitCode === null && w.proc.signalCode === null);
     let victim: { job: string; pid: number } | undefined;
-    await waitFor('a job on a worker', async () => {
-      for (const id of await client.lrange(q.keys.active, 0, -1)) {
-        const [pb, processedOn] = await client.hmget(q.toKey(id), 'pb', 'processedOn');
-        const pid = Number(/-(\d+)-\d+t$/.exec(pb ?? '')?.[1]);
-        const w = workers.find((x) => x.proc.pid === pid);
-        if (w && Date.now() - Number(processedOn) < 150) {
-          w.proc.kill('SIGKILL');
-          victim = { job: id, pid };
-          return true;
+    while (!victim) {
+      let shot: { job: string; w: (typeof workers)[number] } | undefined;
+      await waitFor('a job on a worker', async () => {
+        if (coordinator.proc.exitCode !== null) throw new Error(`the run ended before a worker was killed mid-job:\n${coordinator.out.stderr}`);
+        let youngest = -1;
+        for (const id of await client.lrange(q.keys.active, 0, -1)) {
+          const [pb, processedOn] = await client.hmget(q.toKey(id), 'pb', 'processedOn');
+          const pid = Number(/-(\d+)-\d+t$/.exec(pb ?? '')?.[1]);
+          const w = live().find((x) => x.proc.pid === pid);
+          if (w && Number(processedOn) > youngest) (youngest = Number(processedOn)), (shot = { job: id, w });
         }
-      }
-      return false;
-    });
+        return shot !== undefined;
+      });
+      shot!.w.proc.kill('SIGKILL');
+      await shot!.w.exited;
+      const [finishedOn, ats] = await client.hmget(q.toKey(shot!.job), 'finishedOn', 'ats');
+      if (finishedOn !== null && ats === '1') workers.push(worker(lockMs)); // too late: it had finished the job
+      else victim = { job: shot!.job, pid: shot!.w.proc.pid! };
+    }
     expect(await coordinator.exited, coordinator.out.stderr).toBe(0);
     const s = snapshot(db, 1);
     expect(s.integrity).toBe('ok');
     expect(s.counts).toEqual([SIX, SIX]);
     // The killed job was evaluated again elsewhere, and its creature says so.
-    expect(await client.hget(q.toKey(victim!.job), 'ats')).toBe('2');
-    expect(s.notes).toContain('evaluated on attempt 2');
-    const survivor = workers.find((w) => w.proc.pid !== victim!.pid)!;
-    survivor.proc.kill('SIGTERM');
-    expect(await survivor.exited).toBe(0);
+    expect(await client.hget(q.toKey(victim.job), 'ats')).toBe('2');
+    const [, g, i] = (JSON.parse((await client.hget(q.toKey(victim.job), 'data'))!) as { key: string }).key.split(':').map(Number);
+    const archive = Archive.open(db);
+    const creature = archive.creatureAt(1, g, i);
+    archive.close();
+    expect(creature?.notes, JSON.stringify(creature)).toContain('evaluated on attempt 2');
+    for (const w of live()) {
+      w.proc.kill('SIGTERM');
+      expect(await w.exited).toBe(0);
+    }
   }, 150_000);
 });
 
