@@ -179,8 +179,15 @@ export class RunManager {
     if (!a && run.status !== 'paused' && run.status !== 'running' && run.status !== 'failed') {
       throw new RunError(`run ${runId} is ${run.status} and cannot be resumed (only paused or failed runs can)`, 409);
     }
-    // still pausing: let the creatures in flight finish, then start again
-    if (a) await a.done;
+    // still pausing: let the creatures in flight finish, then start again, unless a stop came meanwhile
+    if (a) {
+      await a.done;
+      if (a.stopping) throw new RunError(`run ${runId} was stopped while it paused and cannot be resumed`, 409);
+      const now = this.archive.getRun(runId)!;
+      if (now.status !== 'paused' && now.status !== 'running' && now.status !== 'failed') {
+        throw new RunError(`run ${runId} is ${now.status} and cannot be resumed (only paused or failed runs can)`, 409);
+      }
+    }
     if (this.active.has(runId)) return this.archive.getRun(runId)!;
     this.checkCapacity();
     this.launch(runId);
