@@ -164,11 +164,22 @@ function openArchive(path: string | undefined): Archive {
   }
 }
 
-async function runWithPool(archive: Archive, runId: number, workers: number | undefined, redis?: string): Promise<void> {
-  const kernel = await loadNodeKernel();
-  const pool: Evaluator = redis
+/** The evaluator of evolve and resume: the local pool, or the workers of a Redis queue (connected before any run is touched). */
+async function openEvaluator(workers: number | undefined, redis?: string): Promise<Evaluator> {
+  return redis
     ? await import('./queue.ts').then((q) => q.QueueEvaluator.create({ url: redis, onStatus: q.queueStatusPrinter() }).catch(unreachable))
     : await WorkerPool.create(workers === undefined ? {} : { workers });
+}
+
+async function runWithPool(archive: Archive, runId: number, pool: Evaluator): Promise<void> {
+  let kernel;
+  try {
+    kernel = await loadNodeKernel();
+  } catch (e) {
+    await pool.close();
+    archive.close();
+    throw e;
+  }
   const controller = new AbortController();
   const stop = () => {
     process.stderr.write('\nupright: pausing: finishing the creatures in flight (Ctrl-C again to quit at once)\n');
@@ -225,9 +236,18 @@ async function cmdEvolve(args: string[]): Promise<void> {
     throw new UsageError(`invalid parameters: ${(e as Error).message}`);
   }
   const archive = openArchive(values.db);
+  // The evaluator first: a run is created only once something can evaluate it (an unreachable
+  // Redis must not leave a run "running" that a later serve would evolve on its own pool).
+  let pool: Evaluator;
+  try {
+    pool = await openEvaluator(workers, redis);
+  } catch (e) {
+    archive.close();
+    throw e;
+  }
   const run = archive.createRun({ preset, seed, params });
   process.stderr.write(`run ${run.id}: ${preset}${world === 'metric' ? '' : ` in the ${world} world`}, population ${params.population}, elite ${params.elite}, generations ${params.generations}, seed ${seed}\n`);
-  await runWithPool(archive, run.id, workers, redis);
+  await runWithPool(archive, run.id, pool);
 }
 
 async function cmdResume(args: string[]): Promise<void> {
@@ -251,7 +271,14 @@ async function cmdResume(args: string[]): Promise<void> {
     archive.close();
     throw new UsageError(`run ${runId} is already finished`);
   }
-  await runWithPool(archive, runId, workers, redis);
+  let pool: Evaluator;
+  try {
+    pool = await openEvaluator(workers, redis);
+  } catch (e) {
+    archive.close();
+    throw e;
+  }
+  await runWithPool(archive, runId, pool);
 }
 
 async function cmdStats(args: string[]): Promise<void> {

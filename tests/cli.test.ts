@@ -1,6 +1,10 @@
 import { spawnSync } from 'node:child_process';
+import { mkdtempSync } from 'node:fs';
+import { createServer } from 'node:net';
+import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
+import { Archive } from '../server/archive.ts';
 import { parseGenome } from '../shared/genome.ts';
 import { quadruped } from './helpers/genomes.ts';
 
@@ -77,4 +81,28 @@ describe('upright evaluate', () => {
     expect(r.code).toBe(2);
     expect(r.err).toMatch(/not a valid body: no-head/);
   });
+});
+
+/** A port nothing listens on (it was free a moment ago, and nothing here binds it). */
+async function closedPort(): Promise<number> {
+  return new Promise((resolve, reject) => {
+    const s = createServer().listen(0, '127.0.0.1', () => {
+      const { port } = s.address() as { port: number };
+      s.close(() => resolve(port));
+    });
+    s.on('error', reject);
+  });
+}
+
+describe('upright evolve --redis', () => {
+  it('with Redis unreachable exits 2 with a message, and leaves no run in the archive', async () => {
+    const db = join(mkdtempSync(join(tmpdir(), 'upright-cli-')), 'unreachable.db');
+    const r = run(['evolve', '--preset', 'quick', '--redis', `redis://127.0.0.1:${await closedPort()}`, '--db', db]);
+    expect(r.code, r.err).toBe(2);
+    expect(r.err).toMatch(/cannot reach Redis/);
+    const archive = Archive.open(db);
+    // no run "running" at generation -1, which a later serve would evolve on its own pool (and which would stop the gallery import)
+    expect(archive.listRuns()).toEqual([]);
+    archive.close();
+  }, 60_000);
 });
