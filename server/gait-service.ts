@@ -57,7 +57,7 @@ export interface CreatureGait {
   note?: string;
 }
 
-/** Too many classes are being computed: try again later (503). */
+/** Too many classes are being computed, or the server is closing: try again later (503). */
 export class GaitBusyError extends Error {}
 
 export interface GaitServiceOptions {
@@ -103,9 +103,14 @@ export class GaitService {
     const evaluator = await this.evaluatorNow();
     let result: GaitEvaluation | undefined;
     const job: EvalJob = { key: `gait:${c.id}`, genome: c.genome, params };
-    await evaluator.map([job], (o) => {
-      result = o.result as GaitEvaluation;
-    });
+    try {
+      await evaluator.map([job], (o) => {
+        result = o.result as GaitEvaluation;
+      });
+    } catch (e) {
+      if (this.closed) throw new GaitBusyError('the server is shutting down');
+      throw e;
+    }
     if (!result) throw new Error(`the gait of creature ${c.id} was not computed`);
     const m = result.gaitMeasure;
     const answer: CreatureGait = m?.gait
