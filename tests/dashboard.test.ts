@@ -30,8 +30,8 @@ afterAll(async () => {
   tmp.remove();
 });
 
-/** Page errors, less the event stream the page closes itself (leaving the page, or the run ended). */
-const unexpected = (errors: string[]) => errors.filter((e) => !/\/api\/runs\/\d+\/events net::ERR_ABORTED/.test(e));
+/** Page errors, less the event stream the page closes itself (leaving the page, or the run ended) and the gait classes still loading when the page is left. */
+const unexpected = (errors: string[]) => errors.filter((e) => !/\/api\/(runs\/\d+\/events|creatures\/\d+\/gait) net::ERR_ABORTED/.test(e));
 
 interface Seen {
   phase: string | null;

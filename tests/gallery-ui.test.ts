@@ -28,8 +28,8 @@ const tmp = { dir: mkdtempSync(join(__dirname, 'tmp', 'gallery-ui-')) };
 let server: UprightServer;
 let browser: Browser;
 
-/** Page errors, less the event stream the page closes itself. */
-const unexpected = (errors: string[]) => errors.filter((e) => !/\/api\/runs\/\d+\/events net::ERR_ABORTED/.test(e));
+/** Page errors, less the event stream the page closes itself and the gait classes still loading when the page is left. */
+const unexpected = (errors: string[]) => errors.filter((e) => !/\/api\/(runs\/\d+\/events|creatures\/\d+\/gait) net::ERR_ABORTED/.test(e));
 
 describe.skipIf(SKIP)('the gallery in the dashboard', () => {
   beforeAll(async () => {
