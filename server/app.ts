@@ -13,7 +13,7 @@ import type { AddressInfo } from 'node:net';
 import { basename, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { z } from 'zod';
-import { Archive, type CreatureRecord, type RunRecord, creatureFields } from './archive.ts';
+import { Archive, type CreatureRecord, type CreatureSummary, type RunRecord, creatureFields } from './archive.ts';
 import type { Evaluator } from './evaluator.ts';
 import { type FirstStartResult, importGalleryOnFirstStart } from './gallery.ts';
 import { GaitBusyError, GaitService, type GaitServiceOptions } from './gait-service.ts';
@@ -130,11 +130,13 @@ function runDto(manager: RunManager, r: RunRecord) {
 }
 
 /** The creature as the API shows it, with what the viewer needs to replay it exactly. */
-function creatureDto(run: RunRecord, c: CreatureRecord, withGenome: boolean) {
-  const base = { id: c.id, runId: c.runId, ...creatureFields(c), parentA: c.parentA, parentB: c.parentB };
-  if (!withGenome) return base;
+function creatureSummaryDto(c: CreatureSummary) {
+  return { id: c.id, runId: c.runId, ...creatureFields(c), parentA: c.parentA, parentB: c.parentB };
+}
+
+function creatureDto(run: RunRecord, c: CreatureRecord) {
   const params = evolutionParamsSchema.parse(run.params);
-  return { ...base, genome: c.genome, evaluation: evaluationParamsFor(params, c.generation) };
+  return { ...creatureSummaryDto(c), genome: c.genome, evaluation: evaluationParamsFor(params, c.generation) };
 }
 
 export async function createServer(o: ServerOptions): Promise<UprightServer> {
@@ -315,7 +317,7 @@ async function listen(
     .get((req, res) => {
       const r = run(req);
       const q = parse(creatureQuerySchema, req.query, 'query');
-      res.json(archive.queryCreatures(r.id, { ...q, limit: q.limit ?? 100 }).map((c) => creatureDto(r, c, false)));
+      res.json(archive.queryCreatureSummaries(r.id, { ...q, limit: q.limit ?? 100 }).map((c) => creatureSummaryDto(c)));
     })
     .all(methodNotAllowed('GET, HEAD'));
 
@@ -323,7 +325,7 @@ async function listen(
     .route('/creatures/:id')
     .get(noQuery, (req, res) => {
       const c = creature(req);
-      res.json(creatureDto(archive.getRun(c.runId)!, c, true));
+      res.json(creatureDto(archive.getRun(c.runId)!, c));
     })
     .all(methodNotAllowed('GET, HEAD'));
 

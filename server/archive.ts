@@ -59,6 +59,9 @@ export interface CreatureRecord extends CreatureInput {
   id: number;
 }
 
+/** A creature without its genome: what list pages need. */
+export type CreatureSummary = Omit<CreatureRecord, 'genome'>;
+
 /** A creature's own figures: everything but its run, genome and parents (which differ by where it is copied to). */
 export type CreatureFields = Omit<CreatureInput, 'runId' | 'genome' | 'parentA' | 'parentB'>;
 
@@ -275,6 +278,10 @@ interface GenerationRow {
 
 const RUN_SELECT = `SELECT r.*, (SELECT COALESCE(MAX(c.generation), -1) FROM creatures c WHERE c.run_id = r.id) AS generation FROM runs r`;
 const SORT_COLUMNS = { fitness: 'fitness', index: 'idx', generation: 'generation' } as const;
+/** Every column of a creature but its genome. */
+const SUMMARY_COLUMNS =
+  'id, run_id, generation, idx, fitness, area, damage, steps, sim_seconds, limbs, head_above, limbs_touched, two_limb_support, ' +
+  'head_speed, distance, head_height, flags, notes, parent_a, parent_b, operator, elite, gene_share_a, tries';
 /** Rows fetched per query while iterating; see iterateCreatures. */
 const ITERATE_PAGE = 256;
 
@@ -449,6 +456,19 @@ export class Archive {
    * so pages are stable; no limit unless one is given.
    */
   queryCreatures(runId: number, q: CreatureQuery = {}): CreatureRecord[] {
+    return (this.queryRows(runId, q, '*') as CreatureRow[]).map(toCreature);
+  }
+
+  /**
+   * queryCreatures without the genomes, for list pages: the genome blob is not
+   * even read, let alone inflated, parsed and validated (that was most of the
+   * time a page took, all of it on the server's one thread).
+   */
+  queryCreatureSummaries(runId: number, q: CreatureQuery = {}): CreatureSummary[] {
+    return (this.queryRows(runId, q, SUMMARY_COLUMNS) as Omit<CreatureRow, 'genome'>[]).map(toCreatureSummary);
+  }
+
+  private queryRows(runId: number, q: CreatureQuery, columns: string): unknown[] {
     const where = ['run_id = @runId'];
     const args: Record<string, number> = { runId };
     const filters = [
@@ -473,10 +493,10 @@ export class Archive {
     args.offset = q.offset ?? 0;
     const tie = column === 'generation' ? 'idx' : column === 'idx' ? 'generation' : 'generation, idx';
     // only the shape of the query varies (a few dozen shapes), so caching by text stays small
-    const sql = `SELECT * FROM creatures WHERE ${where.join(' AND ')} ORDER BY ${column} ${order}, ${tie} LIMIT @limit OFFSET @offset`;
+    const sql = `SELECT ${columns} FROM creatures WHERE ${where.join(' AND ')} ORDER BY ${column} ${order}, ${tie} LIMIT @limit OFFSET @offset`;
     let stmt = this.queryCache.get(sql);
     if (!stmt) this.queryCache.set(sql, (stmt = this.db.prepare(sql)));
-    return (stmt.all(args) as CreatureRow[]).map(toCreature);
+    return stmt.all(args);
   }
 
   /** Upsert on (runId, generation). */
@@ -756,25 +776,35 @@ function toRun(r: RunRow): RunRecord {
   };
 }
 
+function corrupt(r: Omit<CreatureRow, 'genome'>, e: unknown): Error {
+  return new Error(`creature ${r.id} (run ${r.run_id}, generation ${r.generation}, index ${r.idx}) is corrupt: ${(e as Error).message}`, { cause: e });
+}
+
 function toCreature(r: CreatureRow): CreatureRecord {
   let genome: Genome;
+  try {
+    genome = parseGenome(JSON.parse(inflateRawSync(r.genome).toString('utf8')));
+  } catch (e) {
+    throw corrupt(r, e);
+  }
+  const { runId, ...rest } = toCreatureSummary(r);
+  return { runId, ...rest, genome };
+}
+
+function toCreatureSummary(r: Omit<CreatureRow, 'genome'>): CreatureSummary {
   let flags: string[];
   let notes: string[];
   try {
-    genome = parseGenome(JSON.parse(inflateRawSync(r.genome).toString('utf8')));
     flags = JSON.parse(r.flags) as string[];
     notes = JSON.parse(r.notes) as string[];
   } catch (e) {
-    throw new Error(`creature ${r.id} (run ${r.run_id}, generation ${r.generation}, index ${r.idx}) is corrupt: ${(e as Error).message}`, {
-      cause: e,
-    });
+    throw corrupt(r, e);
   }
   return {
     id: r.id,
     runId: r.run_id,
     generation: r.generation,
     index: r.idx,
-    genome,
     fitness: r.fitness,
     area: r.area,
     damage: r.damage,

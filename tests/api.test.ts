@@ -6,7 +6,9 @@
  */
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
+import Database from 'better-sqlite3';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { Archive } from '../server/archive.ts';
 import { createServer, type UprightServer } from '../server/app.ts';
 import { InlineEvaluator } from '../server/evaluator.ts';
 import {
@@ -18,6 +20,9 @@ import {
   runSchema,
 } from '../shared/api.ts';
 import { call, rawRequest, tempDir, waitFor } from './helpers/server.ts';
+import { loadNodeKernel } from '../server/node-engine.ts';
+import { sampleCreature } from './fixtures/archive-creatures.ts';
+import { presetParams } from '../shared/evolution.ts';
 
 const tmp = tempDir('upright-api-');
 const clientDir = join(tmp.dir, 'client');
@@ -311,5 +316,33 @@ describe('the JSON API', () => {
     expect(stopped.body).toMatchObject({ status: 'stopped', active: false });
     expect((await call(base, 'POST', `/api/runs/${id}/resume`)).status).toBe(409);
     expect((await call(base, 'POST', `/api/runs/${id}/stop`)).body.status).toBe('stopped');
+  });
+});
+
+describe('a run\'s creature list', () => {
+  it('is served without reading the genomes: a page lists a creature whose genome is unreadable, which alone answers 500', async () => {
+    // Listing a page once inflated, parsed and validated every genome in it and sent none of them
+    // (150-220 ms of the server's one thread per 1000 rows). A corrupt genome shows whether it still does.
+    const db = join(tmp.dir, 'list.db');
+    const kernel = await loadNodeKernel();
+    const a = Archive.open(db);
+    const r = a.createRun({ preset: 'quick', seed: 1, params: presetParams('quick') });
+    const ids = [0, 1, 2].map((i) => a.insertCreature(sampleCreature(kernel, r.id, i)));
+    a.setRunStatus(r.id, 'finished');
+    a.close();
+    const raw = new Database(db);
+    raw.prepare('UPDATE creatures SET genome = ? WHERE id = ?').run(Buffer.from('not deflate data'), ids[1]);
+    raw.close();
+    const s = await createServer({ db, port: 0, evaluator: new InlineEvaluator(), clientDir });
+    try {
+      const list = await call(s.url, 'GET', `/api/runs/${r.id}/creatures?limit=1000`);
+      expect(list.status, list.text).toBe(200);
+      expect(creatureListSchema.parse(list.body).map((c) => c.id)).toEqual(ids);
+      expect(list.body[1]).not.toHaveProperty('genome');
+      expect((await call(s.url, 'GET', `/api/creatures/${ids[0]}`)).status).toBe(200);
+      expect((await call(s.url, 'GET', `/api/creatures/${ids[1]}`)).status).toBe(500);
+    } finally {
+      await s.close();
+    }
   });
 });

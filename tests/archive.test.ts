@@ -165,6 +165,9 @@ describe('archive', () => {
       expect(at({ sort: 'generation', order: 'desc', limit: 2 })).toEqual(['1:0', '1:1']);
       expect(at({ generation: 5 })).toEqual([]);
       expect(a.queryCreatures(run.id, { limit: 1 })[0].genome).toEqual(quadruped());
+      // the list pages' query: the same rows and fields, without the genome
+      const q = { minFitness: 1, sort: 'fitness', order: 'desc', limit: 5, offset: 1 } as const;
+      expect(a.queryCreatureSummaries(run.id, q)).toStrictEqual(a.queryCreatures(run.id, q).map(({ genome: _g, ...c }) => c));
       expect(() => a.queryCreatures(run.id, { sort: 'genome' as never })).toThrow(/unknown sort/);
       expect(() => a.queryCreatures(run.id, { order: 'up' as never })).toThrow(/unknown order/);
       expect(() => a.queryCreatures(run.id, { limit: -1 })).toThrow(/limit/);
@@ -282,6 +285,7 @@ describe('archive', () => {
       expect(() => a.getCreature(id)).toThrow(new RegExp(`creature ${id} \\(run 1, generation 0, index 1\\) is corrupt`));
       expect(() => a.creaturesOf(1, 0)).toThrow(`creature ${id}`);
       expect(a.pedigree(1)).toHaveLength(2); // genealogy does not need genomes
+      expect(a.queryCreatureSummaries(1).map((c) => c.id)).toEqual([id - 1, id]); // nor do list pages: the genome is not even read
     }, path);
   });
 
