@@ -1,9 +1,10 @@
 /**
  * A creature's gait over time: the head's path and height against the
- * threshold, and which limbs bear on the ground, sampled while it is
- * simulated again exactly as it was scored. What the summary gait figures
- * (shared/fitness.ts) average, spread out so a reader can tell a walk from
- * a lean, a topple or a slide (docs/RESULTS.md).
+ * threshold, the highest box, and which boxes bear on the ground, sampled
+ * while it is simulated again exactly as it was scored. What the summary
+ * gait figures (shared/fitness.ts) average, spread out so a reader can tell
+ * a walk from a lean, a topple or a slide (docs/RESULTS.md); and the gait
+ * class (shared/gait.ts), from every scored step.
  */
 import type { Engine } from '../shared/engine.ts';
 import type { Genome } from '../shared/genome.ts';

@@ -8,8 +8,10 @@
  * `touching`, `stepIndex`, `settleSteps`, `headIndex`, `body`): the state at
  * `settleSteps` primes it (z0, the head's start, the torso's up axis), and
  * every later state is a scored step, exactly the states the fitness scores
- * (stepIndex in (settleSteps, totalSteps]). Ground contact is the
- * simulation's `touching` array, what the fitness reads.
+ * (stepIndex in (settleSteps, totalSteps]; when a guard stops a flagged
+ * creature early, the state it stopped on is counted too, though the fitness
+ * did not score it). Ground contact is the simulation's `touching` array,
+ * what the fitness reads.
  *
  * The figures (shares of scored steps unless said otherwise):
  * - headHighest: the head is the highest box, highest by the height of its
