@@ -313,13 +313,21 @@ async function cmdStats(args: string[]): Promise<void> {
     throw new UsageError(`invalid parameters: ${(e as Error).message}`);
   }
   const kernel = await loadNodeKernel();
-  const { randomStats } = await import('./stats.ts');
-  const pool = await WorkerPool.create(workers === undefined ? {} : { workers });
+  const { randomStats, randomCreatures, statsOf } = await import('./stats.ts');
   let stats;
-  try {
-    ({ stats } = await randomStats(pool, params, { seed, count, generation, kernel }));
-  } finally {
-    await pool.close();
+  if (engine === 'ode') {
+    const { oracleEvaluate, oracleUnavailable } = await import('./oracle.ts');
+    const why = oracleUnavailable();
+    if (why) throw new UsageError(`--engine ode: the ODE oracle cannot be built here: ${why}`);
+    const genomes = randomCreatures(params, seed, count, kernel);
+    stats = statsOf(await oracleEvaluate(genomes, evaluationParamsFor(params, generation), { kernel, concurrency: workers }));
+  } else {
+    const pool = await WorkerPool.create(workers === undefined ? {} : { workers });
+    try {
+      ({ stats } = await randomStats(pool, params, { seed, count, generation, kernel }));
+    } finally {
+      await pool.close();
+    }
   }
   const out = { preset, world, engine, seed, generation, ...stats };
   if (values.json) process.stdout.write(JSON.stringify(out) + '\n');
