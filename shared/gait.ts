@@ -148,7 +148,7 @@ export interface GaitSource {
   readonly stepIndex: number;
   readonly settleSteps: number;
   readonly headIndex: number;
-  readonly params: { readonly fitness: { readonly delta: number } };
+  readonly params: { readonly fitness: { readonly delta: number; readonly strictThreshold?: boolean } };
 }
 
 export interface GaitSetup {
@@ -157,6 +157,8 @@ export interface GaitSetup {
   readonly headIndex: number;
   /** δ of the threshold (1 − δ)·z0. */
   readonly delta: number;
+  /** Counted only strictly above the threshold (the authors' code), as the fitness counts. */
+  readonly strictThreshold?: boolean;
   /** See bodyLength(). */
   readonly bodyLength: number;
 }
@@ -196,6 +198,7 @@ export class GaitAccumulator {
       types: limbs.map((l) => l.type),
       headIndex: sim.headIndex,
       delta: sim.params.fitness.delta,
+      strictThreshold: sim.params.fitness.strictThreshold,
       bodyLength: bodyLength(limbs.map((l) => ({ center: l.position, rotation: l.rotation, half: l.half }))),
     });
   }
@@ -273,7 +276,7 @@ export class GaitAccumulator {
     const ground: number[] = [];
     for (let i = 0; i < n; i++) if (touching[i]) ground.push(i);
     const hy = state[this.setup.headIndex * STATE_STRIDE + 1];
-    return { highest, ground, counted: headThreshold(hy, this.z0, this.setup.delta) !== 0 };
+    return { highest, ground, counted: headThreshold(hy, this.z0, this.setup.delta, this.setup.strictThreshold) !== 0 };
   }
 
   /** The figures so far, and their class. */
