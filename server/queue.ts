@@ -97,6 +97,8 @@ export interface QueueStatus extends Omit<WorkerCount, 'names'> {
   pending: number;
   /** The last Redis error, until a request succeeds again. */
   error: string | null;
+  /** When the current run of errors began (ms since 1970); null while there is none. */
+  errorSince: number | null;
 }
 
 export interface QueueEvaluatorOptions {
@@ -116,6 +118,19 @@ export interface QueueEvaluatorOptions {
 interface Run {
   batch: Batch;
   jobs: Map<string, EvalJob>;
+}
+
+/** How long close() waits for Redis before it drops the connections. */
+const CLOSE_WAIT_MS = 5000;
+
+/** Whether p settles within ms (p itself is left running). */
+async function settlesWithin(p: Promise<unknown>, ms: number): Promise<boolean> {
+  let timer: NodeJS.Timeout | undefined;
+  try {
+    return await Promise.race([p.then(() => true), new Promise<boolean>((r) => (timer = setTimeout(() => r(false), ms)))]);
+  } finally {
+    clearTimeout(timer);
+  }
 }
 
 async function withTimeout<T>(p: Promise<T>, ms: number, what: string): Promise<T> {
@@ -140,7 +155,7 @@ export function redactUrl(url: string): string {
 
 export class QueueEvaluator implements Evaluator {
   private readonly runs = new Set<Run>();
-  private status: QueueStatus = { workers: null, threads: 0, pending: 0, error: null };
+  private status: QueueStatus = { workers: null, threads: 0, pending: 0, error: null, errorSince: null };
   private timer?: NodeJS.Timeout;
   private sweeping: Promise<void> | null = null;
   private sweepAgain = false;
@@ -182,7 +197,7 @@ export class QueueEvaluator implements Evaluator {
       await events.waitUntilReady();
       const { workers, threads } = await countWorkers(queue);
       self.setStatus({ workers, threads });
-      self.timer = setInterval(() => self.sweep(), o.pollMs ?? 2000);
+      self.timer = setInterval(() => (self.sweep(), self.remind()), o.pollMs ?? 2000);
       self.timer.unref();
       return self;
     } catch (e) {
@@ -202,8 +217,8 @@ export class QueueEvaluator implements Evaluator {
     const run: Run = {
       // The same job given twice has one id, hence one evaluation and one report.
       jobs: new Map(jobs.map((job) => [jobIdOf(job), job])),
-      // a stopped run's waiting jobs are removed by the next sweep
-      batch: new Batch(onResult, signal, { stop: () => this.sweep(), settled: () => this.runs.delete(run) }),
+      // a stopped run's waiting jobs are removed by the next sweep (or all let go at once while Redis is unreachable)
+      batch: new Batch(onResult, signal, { stop: () => (this.status.error ? this.letGoOfStopped() : this.sweep()), settled: () => this.runs.delete(run) }),
     };
     this.runs.add(run);
     this.sweep(); // the first sweep enqueues the jobs (or finds them done)
@@ -220,7 +235,32 @@ export class QueueEvaluator implements Evaluator {
       run.jobs.clear();
       run.batch.finish();
     }
-    await Promise.allSettled([this.events.close(), this.queue.close()]);
+    // A graceful close waits for Redis to answer; while it is unreachable (or if it does not answer
+    // soon) the connections are dropped instead, so that a paused coordinator can exit.
+    // (BullMQ's own disconnect() waits for an 'end' that a reconnecting ioredis client never emits, and
+    // the QUIT that close() sent stays queued for good: the clients are disconnected directly, which
+    // stops their reconnecting, and nothing waits for that QUIT.)
+    const graceful = Promise.allSettled([this.events.close(), this.queue.close()]);
+    if (this.status.error === null && (await settlesWithin(graceful, CLOSE_WAIT_MS))) return;
+    for (const client of await Promise.all([this.events.client, this.queue.client])) client.disconnect();
+  }
+
+  /** While Redis is unreachable, the status again with the same error, so that the printer can say how long it has been. */
+  private remind(): void {
+    if (this.status.error !== null && !this.closed) this.onStatus({ ...this.status });
+  }
+
+  /**
+   * Redis is unreachable and a run was stopped: its outstanding jobs cannot be
+   * looked at or removed, so map() lets go of them now rather than when Redis
+   * returns. They stay in the queue, and a resumed run re-enqueues them under
+   * the same ids and finds them (done, or still to do).
+   */
+  private letGoOfStopped(): void {
+    for (const run of this.runs) {
+      if (!run.batch.stopped) continue;
+      for (const id of [...run.jobs.keys()]) this.drop(run, id);
+    }
   }
 
   /** Runs a sweep now, or right after the one under way. */
@@ -288,9 +328,12 @@ export class QueueEvaluator implements Evaluator {
 
   private setStatus(change: Partial<QueueStatus>): void {
     const next = { ...this.status, ...change };
+    if (next.error === null) next.errorSince = null;
+    else if (this.status.error === null) next.errorSince = Date.now();
     const changed = (Object.keys(next) as (keyof QueueStatus)[]).some((k) => next[k] !== this.status[k]);
     this.status = next;
     if (changed && !this.closed) this.onStatus({ ...next });
+    if (next.error !== null) this.letGoOfStopped();
   }
 
   private completed(id: string, returnvalue: unknown): void {
@@ -328,12 +371,24 @@ export class QueueEvaluator implements Evaluator {
   }
 }
 
-/** A stderr line when the workers change, and "waiting for workers" while there are jobs and none to take them. */
-export function queueStatusPrinter(queueName = DEFAULT_QUEUE, stream: NodeJS.WriteStream = process.stderr): (s: QueueStatus) => void {
+/** While Redis stays unreachable, a line every this many seconds. */
+export const OUTAGE_REMINDER_SECONDS = 10;
+
+/**
+ * A stderr line when the workers change, "waiting for workers" while there are
+ * jobs and none to take them, and while Redis is unreachable a line at once and
+ * then every OUTAGE_REMINDER_SECONDS, each saying what Ctrl-C does.
+ */
+export function queueStatusPrinter(
+  queueName = DEFAULT_QUEUE,
+  stream: NodeJS.WriteStream = process.stderr,
+  now: () => number = Date.now,
+): (s: QueueStatus) => void {
   let last = '';
   return (s) => {
+    const outage = s.errorSince === null ? 0 : Math.floor((now() - s.errorSince) / 1000 / OUTAGE_REMINDER_SECONDS) * OUTAGE_REMINDER_SECONDS;
     const line = s.error
-      ? `redis: ${s.error}`
+      ? `redis: ${outage > 0 ? `still unreachable after ${outage} s: ` : ''}${s.error}; retrying (Ctrl-C pauses the run, the queue keeps its jobs)`
       : s.workers === 0
         ? s.pending > 0
           ? `waiting for workers: none connected to queue "${queueName}" (start some with ./bin/upright worker --redis URL)`

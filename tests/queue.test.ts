@@ -15,7 +15,7 @@ import { Archive } from '../server/archive.ts';
 import { type EvalJob, type EvalOutcome, type Evaluator, InlineEvaluator } from '../server/evaluator.ts';
 import { evolve } from '../server/evolve.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
-import { QueueEvaluator, type QueueStatus, jobIdOf, toWire } from '../server/queue.ts';
+import { OUTAGE_REMINDER_SECONDS, QueueEvaluator, type QueueStatus, jobIdOf, queueStatusPrinter, toWire } from '../server/queue.ts';
 import { startQueueWorker, type QueueWorker } from '../server/queue-worker.ts';
 import { evaluationParamsFor, presetParams, randomCandidate } from '../shared/evolution.ts';
 import type { Kernel } from '../shared/kernel.ts';
@@ -171,6 +171,51 @@ describe('evolve --redis with worker processes', () => {
       expect(await w.exited).toBe(0);
     }
   }, 150_000);
+});
+
+describe('a Redis outage under a coordinator', () => {
+  it('is said at once and again while it lasts, and Ctrl-C pauses the run and exits without Redis', async () => {
+    // A Redis of its own, to kill.
+    const port = await freePort();
+    const own = spawn('redis-server', ['--bind', '127.0.0.1', '--port', String(port), '--save', '', '--appendonly', 'no', '--dir', dir], { stdio: 'ignore' });
+    children.add(own);
+    await waitFor('its redis-server', () => ping(port), 20_000);
+    const db = join(dir, 'outage.db');
+    const coordinator = quick(SEED + 2, db, ['--redis', `redis://127.0.0.1:${port}`]);
+    await waitFor('"waiting for workers"', () => /waiting for workers/.test(coordinator.out.stderr));
+    own.kill('SIGKILL');
+    await waitFor('the outage said', () => /upright: redis: .*ECONNREFUSED.*; retrying \(Ctrl-C pauses the run/.test(coordinator.out.stderr));
+    // and said again while it lasts (it once printed one line, then nothing)
+    await waitFor('a reminder', () => /upright: redis: still unreachable after \d+ s: .*ECONNREFUSED/.test(coordinator.out.stderr));
+    // Ctrl-C once: the run pauses (nothing can be asked of the queue) and the process exits
+    coordinator.proc.kill('SIGINT');
+    expect(await coordinator.exited, coordinator.out.stderr).toBe(0);
+    expect(JSON.parse(coordinator.out.stdout)).toMatchObject({ runId: 1, status: 'paused' });
+    const archive = Archive.open(db);
+    expect(archive.getRun(1)!.status).toBe('paused');
+    archive.close();
+  }, 120_000);
+
+  it('the printer repeats an unchanged error every OUTAGE_REMINDER_SECONDS, with how long it has lasted', () => {
+    let t = 1_000_000;
+    const lines: string[] = [];
+    const print = queueStatusPrinter('q', { isTTY: false, write: (l: string) => lines.push(l) } as unknown as NodeJS.WriteStream, () => t);
+    const down = { workers: 1, threads: 1, pending: 3, error: 'connect ECONNREFUSED', errorSince: t };
+    print(down);
+    t += 4_000;
+    print(down); // nothing new yet
+    t += (OUTAGE_REMINDER_SECONDS - 4) * 1000;
+    print(down);
+    t += OUTAGE_REMINDER_SECONDS * 1000;
+    print(down);
+    print({ ...down, error: null, errorSince: null });
+    expect(lines).toEqual([
+      'upright: redis: connect ECONNREFUSED; retrying (Ctrl-C pauses the run, the queue keeps its jobs)\n',
+      `upright: redis: still unreachable after ${OUTAGE_REMINDER_SECONDS} s: connect ECONNREFUSED; retrying (Ctrl-C pauses the run, the queue keeps its jobs)\n`,
+      `upright: redis: still unreachable after ${2 * OUTAGE_REMINDER_SECONDS} s: connect ECONNREFUSED; retrying (Ctrl-C pauses the run, the queue keeps its jobs)\n`,
+      'upright: 1 worker (1 thread) on queue "q"\n',
+    ]);
+  });
 });
 
 describe('QueueEvaluator', () => {
