@@ -6,7 +6,7 @@
  */
 import { z } from 'zod';
 import { type Genome, genomeSchema } from './genome.ts';
-import { type EvaluationParams, evaluationParamsSchema } from './params.ts';
+import { type EvaluationParams, evaluationParamsSchema, scheduleFor } from './params.ts';
 
 export const LINK_VERSION = 1;
 
@@ -45,6 +45,33 @@ const payloadSchema = z
   .strict();
 export type LinkPayload = { genome: Genome; evaluation: EvaluationParams; title?: string; score?: number };
 
+/**
+ * What a link may ask a viewer to replay. A link comes from anyone, and its
+ * evaluation parameters set the replay's cost: the steps (seconds / dt) are
+ * simulated and recorded in the tab (about 30 bytes a step), so an absurd dt or
+ * generation would hang or crash it. The longest preset run (paper-a in the
+ * authors' world: 57.5 s at 1 ms) is 57,500 steps; these bounds leave room
+ * for much longer runs.
+ */
+export const LINK_MIN_DT = 1e-4;
+export const LINK_MAX_STEPS = 1_000_000;
+
+/** Why a link's evaluation is beyond what a viewer replays, or null when it is within bounds. */
+export function linkReplayProblem(e: EvaluationParams): string | null {
+  const dt = e.sim.dt;
+  if (dt < LINK_MIN_DT) return `its time step dt ${dt} s is below ${LINK_MIN_DT} s, the smallest a viewer replays`;
+  const seconds = scheduleFor(e.fitness, e.generation).seconds;
+  const steps = Math.round(seconds / dt);
+  if (steps > LINK_MAX_STEPS) {
+    const n = (x: number) => x.toLocaleString('en', { maximumFractionDigits: 3 });
+    return (
+      `it asks for a replay of ${n(steps)} steps (${n(seconds)} s at generation ${e.generation}, dt ${dt} s); ` +
+      `a viewer replays at most ${n(LINK_MAX_STEPS)} steps`
+    );
+  }
+  return null;
+}
+
 /** The fragment (without '#') of a self-contained link. */
 export function encodeLinkFragment(p: LinkPayload): string {
   return `v=${LINK_VERSION}&c=${base64url(new TextEncoder().encode(JSON.stringify(p)))}`;
@@ -69,6 +96,8 @@ export function decodeLinkFragment(fragment: string): LinkPayload {
     const i = r.error.issues[0];
     throw new LinkError(`the link's creature is invalid: ${i.path.join('.') || '(root)'}: ${i.message}`);
   }
+  const problem = linkReplayProblem(r.data.evaluation as EvaluationParams);
+  if (problem) throw new LinkError(`the link's creature cannot be replayed here: ${problem}`);
   return r.data as LinkPayload;
 }
 

@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { base64url, decodeLinkFragment, encodeLinkFragment, fromBase64url } from '../shared/links.ts';
+import { LINK_MAX_STEPS, base64url, decodeLinkFragment, encodeLinkFragment, fromBase64url } from '../shared/links.ts';
+import { presetParams, evaluationParamsFor } from '../shared/evolution.ts';
 import { evaluationParams } from '../shared/params.ts';
 import { quadruped } from './helpers/genomes.ts';
 
@@ -27,6 +28,24 @@ describe('self-contained links', () => {
     ['v=1&c=' + base64url(new TextEncoder().encode(JSON.stringify({ genome: { version: 1, genes: [] }, evaluation: evaluationParams() }))), /genome\.genes/],
     ['v=1&c=' + base64url(new TextEncoder().encode(JSON.stringify({ genome: quadruped(), evaluation: { sim: {} } }))), /evaluation/],
   ];
+  // Replays a link may not ask for: each once crashed or froze the viewer's tab.
+  const link = (sim: object, fitness: object, generation: number) =>
+    encodeLinkFragment({ genome: quadruped(), evaluation: evaluationParams({ sim, fitness, generation }) });
+  bad.push(
+    [link({ dt: 1e-6 }, {}, 0), /cannot be replayed here: its time step dt 0\.000001 s is below 0\.0001 s/],
+    [link({}, { perGenerationSeconds: 60 }, 100_000), /cannot be replayed here: it asks for a replay of 600,000,750 steps \(6,000,007\.5 s at generation 100000, dt 0\.01 s\); a viewer replays at most 1,000,000 steps/],
+    [link({ dt: 1e-4 }, { baseSeconds: 100.01 }, 0), /at most 1,000,000 steps/],
+  );
+
+  it('accept every replay up to the bounds, the longest preset run among them', () => {
+    const longest = evaluationParamsFor(presetParams('paper-a', {}, 'authors'), 100);
+    expect(Math.round((longest.fitness.baseSeconds + 100 * longest.fitness.perGenerationSeconds) / longest.sim.dt)).toBe(57_500);
+    for (const evaluation of [longest, evaluationParams({ sim: { dt: 1e-4 }, fitness: { baseSeconds: LINK_MAX_STEPS * 1e-4 } })]) {
+      const p = { genome: quadruped(), evaluation };
+      expect(decodeLinkFragment(encodeLinkFragment(p))).toEqual(p);
+    }
+  });
+
   for (const [frag, msg] of bad) {
     it(`rejects "${frag.slice(0, 24)}…" with a clear message`, () => {
       expect(() => decodeLinkFragment(frag)).toThrow(msg);

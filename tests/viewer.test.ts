@@ -279,6 +279,9 @@ describe.skipIf(SKIP)('creature viewer in Chromium', () => {
       [`${statics.url}${STATIC_PREFIX}viewer.html#v=1&c=!!!`, /^bad link: the link data is not valid base64url$/],
       [`${statics.url}${STATIC_PREFIX}viewer.html#v=7&c=AAAA`, /^bad link: the link has version 7/],
       [`${statics.url}${STATIC_PREFIX}viewer.html#v=1&c=${encodeLinkFragment({ genome: invalidBody, evaluation: child.params }).split('c=')[1]}`, /cannot be simulated: gene 0 must be a TORSO/],
+      // replays too costly for a tab (they once ended on "Invalid typed array length" or a frozen tab)
+      [`${statics.url}${STATIC_PREFIX}viewer.html#${encodeLinkFragment({ genome: child.genome, evaluation: { ...child.params, sim: { ...child.params.sim, dt: 1e-6 } } })}`, /^bad link: the link's creature cannot be replayed here: its time step dt 0\.000001 s is below 0\.0001 s/],
+      [`${statics.url}${STATIC_PREFIX}viewer.html#${encodeLinkFragment({ genome: child.genome, evaluation: { ...child.params, generation: 100000, fitness: { ...child.params.fitness, perGenerationSeconds: 60 } } })}`, /^bad link: the link's creature cannot be replayed here: it asks for a replay of [\d,]+ steps .*at most 1,000,000 steps$/],
       [`${server.url}/c/${runId}/999`, /^no creature 999$/],
       [`${server.url}/viewer.html?run=${runId}&creature=999`, /^no creature 999$/],
       [`${server.url}/c/${runId + 1}/${parent.id}`, new RegExp(`^no creature ${parent.id} in run ${runId + 1}`)],
