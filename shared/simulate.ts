@@ -1,11 +1,19 @@
 /**
- * One creature in one Rapier world: build, step, score. The same code runs
+ * One creature in a Rapier world: build, step, score. The same code runs
  * in a Node worker and in the browser's viewer; the viewer reads poses
  * between steps and never changes the world.
  *
+ * buildWorld() makes a world with its ground, addCreature() builds a
+ * creature's boxes and hinges into a world, and Simulation steps, guards and
+ * scores one creature. A Simulation owns a world of its own (what evaluate()
+ * and the browser use), or shares one with other creatures, kept apart by
+ * collision groups (shared/world-batch.ts, as the Node evaluator runs them);
+ * each creature's result is the same bits either way.
+ *
  * A step: read every body's pose and velocities, check the blow-up guards,
  * score (after the settle), let the kernel run sensors, brain and actuators,
- * set the motors, step the physics.
+ * set the motors (beforePhysics), step the physics, read the new state
+ * (afterPhysics).
  */
 import type { Genome } from './genome.ts';
 import { type EvaluationParams, type GenerationSchedule, type SimParams, scheduleFor } from './params.ts';
@@ -73,6 +81,109 @@ export function limbMasses(body: Phenotype, sim: Pick<SimParams, 'density' | 'ma
   });
 }
 
+export type RapierWorld = InstanceType<Rapier['World']>;
+type RigidBody = InstanceType<Rapier['RigidBody']>;
+type RevoluteJoint = InstanceType<Rapier['RevoluteImpulseJoint']>;
+
+/**
+ * A world as every evaluation starts: gravity, timestep, solver settings and
+ * the ground, a fixed 2000 m × 1 m × 2000 m box whose top is y = 0.
+ * groundGroups: the ground's collision groups when the world holds several
+ * creatures (it must touch every one); absent, Rapier's default (all).
+ */
+export function buildWorld(R: Rapier, sim: SimParams, groundGroups?: number): RapierWorld {
+  const world = new R.World({ x: 0, y: -sim.gravity, z: 0 });
+  world.timestep = sim.dt;
+  world.integrationParameters.numSolverIterations = sim.solverIterations;
+  if (sim.contactNaturalFrequency !== undefined) world.integrationParameters.contact_natural_frequency = sim.contactNaturalFrequency;
+  const ground = world.createRigidBody(R.RigidBodyDesc.fixed().setTranslation(0, -0.5, 0));
+  const groundDesc = R.ColliderDesc.cuboid(1000, 0.5, 1000).setFriction(sim.friction);
+  if (sim.restitution !== undefined) groundDesc.setRestitution(sim.restitution);
+  if (groundGroups !== undefined) groundDesc.setCollisionGroups(groundGroups);
+  world.createCollider(groundDesc, ground);
+  return world;
+}
+
+/** A creature's Rapier objects: one body per limb, and the hinge to its parent (null for the root). */
+export interface CreatureBodies {
+  readonly bodies: readonly RigidBody[];
+  readonly joints: readonly (RevoluteJoint | null)[];
+}
+
+/**
+ * Builds a developed body's boxes and hinges into world, in limb order.
+ * groups: its colliders' collision groups when it shares the world with
+ * other creatures; absent, Rapier's default (all).
+ */
+export function addCreature(
+  R: Rapier,
+  world: RapierWorld,
+  body: Phenotype,
+  masses: readonly LimbMass[],
+  sim: SimParams,
+  groups?: number,
+): CreatureBodies {
+  const bodies: RigidBody[] = [];
+  const joints: (RevoluteJoint | null)[] = [];
+  const lift = sim.dropHeight ?? 0;
+  for (const [i, limb] of body.limbs.entries()) {
+    const [px, py, pz] = limb.position;
+    const [qx, qy, qz, qw] = limb.rotation;
+    const rb = world.createRigidBody(
+      R.RigidBodyDesc.dynamic().setTranslation(px, lift ? py + lift : py, pz).setRotation({ x: qx, y: qy, z: qz, w: qw }).setCanSleep(false),
+    );
+    const desc = R.ColliderDesc.cuboid(limb.half[0], limb.half[1], limb.half[2]).setFriction(sim.friction);
+    // a box's inertia follows from its shape and mass either way
+    if (sim.massLaw === 'authors') desc.setMass(masses[i].mass);
+    else desc.setDensity(sim.density);
+    if (sim.restitution !== undefined) desc.setRestitution(sim.restitution);
+    if (groups !== undefined) desc.setCollisionGroups(groups);
+    world.createCollider(desc, rb);
+    bodies.push(rb);
+  }
+  const v = (a: Vec3) => ({ x: a[0], y: a[1], z: a[2] });
+  const q = (a: Quat) => ({ x: a[0], y: a[1], z: a[2], w: a[3] });
+  for (const limb of body.limbs) {
+    if (limb.parent < 0) {
+      joints.push(null);
+      continue;
+    }
+    const parent = body.limbs[limb.parent];
+    // Joint frames whose x is the hinge axis and which coincide in the initial pose, so the angle starts at 0.
+    const frame2 = quatFromTo([1, 0, 0], limb.axis);
+    const rel: Quat = qmul([-parent.rotation[0], -parent.rotation[1], -parent.rotation[2], parent.rotation[3]], limb.rotation);
+    const frame1 = qmul(rel, frame2);
+    const data = R.JointData.revolute(v(limb.anchorParent), v(limb.anchorChild), { x: 1, y: 0, z: 0 });
+    const joint = world.createImpulseJoint(data, bodies[limb.parent], bodies[limb.index], true) as RevoluteJoint;
+    joint.setLocalFrame1(v(limb.anchorParent), q(frame1));
+    joint.setLocalFrame2(v(limb.anchorChild), q(frame2));
+    joint.setContactsEnabled(false);
+    joint.setLimits(limb.limits[0], limb.limits[1]);
+    joint.configureMotorModel(R.MotorModel.ForceBased);
+    joint.setMotorMaxForce(sim.maxMotorForce);
+    joint.configureMotorVelocity(0, sim.motorGain);
+    joints.push(joint);
+  }
+  return { bodies, joints };
+}
+
+/** The raw-set calls of the step path (rapier.js's RawRigidBodySet and RawImpulseJointSet); each writes into any indexable target. */
+interface RawBodySet {
+  rbTranslation(handle: number, target: ArrayLike<number>): void;
+  rbRotation(handle: number, target: ArrayLike<number>): void;
+  rbLinvel(handle: number, target: ArrayLike<number>): void;
+  rbAngvel(handle: number, target: ArrayLike<number>): void;
+}
+interface RawJointSet {
+  jointConfigureMotorVelocity(handle: number, axis: number, targetVel: number, factor: number): void;
+}
+
+/** Where a Simulation lives when it shares a world: the world, and its colliders' collision groups there. */
+export interface SharedPlace {
+  readonly world: RapierWorld;
+  readonly groups: number;
+}
+
 export class InvalidBodyError extends Error {
   override name = 'InvalidBodyError';
   constructor(readonly problems: readonly QualityProblem[]) {
@@ -96,9 +207,11 @@ export class Simulation {
   notes: string[] = [];
 
   private readonly R: Rapier;
-  private readonly world: InstanceType<Rapier['World']>;
-  private readonly bodies: InstanceType<Rapier['RigidBody']>[] = [];
-  private readonly joints: (InstanceType<Rapier['RevoluteImpulseJoint']> | null)[] = [];
+  private readonly world: RapierWorld;
+  /** False when the world is shared: dispose() then disables this creature's bodies instead of freeing the world. */
+  private readonly ownsWorld: boolean;
+  private readonly bodies: readonly RigidBody[];
+  private readonly joints: readonly (RevoluteJoint | null)[];
   private readonly controller: Controller;
   private readonly fitness: FitnessAccumulator;
   private readonly penetrationEvery: number;
@@ -110,6 +223,14 @@ export class Simulation {
   private readonly angvel: Float64Array;
   private readonly rotation: Float64Array;
   private readonly head: [number, number, number] = [0, 0, 0];
+  /** The step path's Rapier calls, straight to the raw sets (the wrappers' scratch copies cost as much as the calls). */
+  private readonly rawBodies: RawBodySet;
+  private readonly rawJoints: RawJointSet;
+  private readonly bodyHandles: Float64Array;
+  private readonly jointHandles: Float64Array;
+  private readonly revoluteAxis: number;
+  /** Views of `state`, 4 per body (p, q, v, w), that Rapier writes into. */
+  private readonly stateViews: Float64Array[];
   private disposed = false;
   private done = false;
   private earlyStopped = false;
@@ -117,11 +238,18 @@ export class Simulation {
   private readonly earlyStopSteps: number;
   private readonly earlyStopMinScore: number;
 
+  /**
+   * Develops the genome and builds the creature: into a world of its own, or
+   * into place.world (shared with other creatures, kept apart by
+   * place.groups). Throws InvalidBodyError for a body that fails the quality
+   * checks, before anything is built.
+   */
   constructor(
     engine: Engine,
     readonly genome: Genome,
     readonly params: EvaluationParams,
     options: SimulationOptions = {},
+    place?: SharedPlace,
   ) {
     const { sim } = params;
     this.earlyStopSteps = options.earlyStopBelowSeconds === undefined ? Infinity : Math.max(1, Math.round(options.earlyStopBelowSeconds / sim.dt));
@@ -145,63 +273,32 @@ export class Simulation {
     this.q0rel = this.body.limbs.map((l) => (l.parent < 0 ? QUAT_IDENTITY : qmul(qconj(this.body.limbs[l.parent].rotation), l.rotation)));
     this.fitness = new FitnessAccumulator(this.masses, this.schedule, params.fitness, sim.dt);
 
-    const R = this.R;
-    this.world = new R.World({ x: 0, y: -sim.gravity, z: 0 });
-    this.world.timestep = sim.dt;
-    this.world.integrationParameters.numSolverIterations = sim.solverIterations;
-    if (sim.contactNaturalFrequency !== undefined) this.world.integrationParameters.contact_natural_frequency = sim.contactNaturalFrequency;
-    const ground = this.world.createRigidBody(R.RigidBodyDesc.fixed().setTranslation(0, -0.5, 0));
-    const groundDesc = R.ColliderDesc.cuboid(1000, 0.5, 1000).setFriction(sim.friction);
-    if (sim.restitution !== undefined) groundDesc.setRestitution(sim.restitution);
-    this.world.createCollider(groundDesc, ground);
-
-    const lift = sim.dropHeight ?? 0;
-    for (const [i, limb] of this.body.limbs.entries()) {
-      const [px, py, pz] = limb.position;
-      const [qx, qy, qz, qw] = limb.rotation;
-      const rb = this.world.createRigidBody(
-        R.RigidBodyDesc.dynamic().setTranslation(px, lift ? py + lift : py, pz).setRotation({ x: qx, y: qy, z: qz, w: qw }).setCanSleep(false),
-      );
-      const desc = R.ColliderDesc.cuboid(limb.half[0], limb.half[1], limb.half[2]).setFriction(sim.friction);
-      // a box's inertia follows from its shape and mass either way
-      if (sim.massLaw === 'authors') desc.setMass(this.masses[i].mass);
-      else desc.setDensity(sim.density);
-      if (sim.restitution !== undefined) desc.setRestitution(sim.restitution);
-      this.world.createCollider(desc, rb);
-      this.bodies.push(rb);
-    }
-    const v = (a: Vec3) => ({ x: a[0], y: a[1], z: a[2] });
-    const q = (a: Quat) => ({ x: a[0], y: a[1], z: a[2], w: a[3] });
-    for (const limb of this.body.limbs) {
-      if (limb.parent < 0) {
-        this.joints.push(null);
-        continue;
-      }
-      const parent = this.body.limbs[limb.parent];
-      // Joint frames whose x is the hinge axis and which coincide in the initial pose, so the angle starts at 0.
-      const frame2 = quatFromTo([1, 0, 0], limb.axis);
-      const rel: Quat = qmul([-parent.rotation[0], -parent.rotation[1], -parent.rotation[2], parent.rotation[3]], limb.rotation);
-      const frame1 = qmul(rel, frame2);
-      const data = R.JointData.revolute(v(limb.anchorParent), v(limb.anchorChild), { x: 1, y: 0, z: 0 });
-      const joint = this.world.createImpulseJoint(data, this.bodies[limb.parent], this.bodies[limb.index], true) as InstanceType<
-        Rapier['RevoluteImpulseJoint']
-      >;
-      joint.setLocalFrame1(v(limb.anchorParent), q(frame1));
-      joint.setLocalFrame2(v(limb.anchorChild), q(frame2));
-      joint.setContactsEnabled(false);
-      joint.setLimits(limb.limits[0], limb.limits[1]);
-      joint.configureMotorModel(R.MotorModel.ForceBased);
-      joint.setMotorMaxForce(sim.maxMotorForce);
-      joint.configureMotorVelocity(0, sim.motorGain);
-      this.joints.push(joint);
-    }
-
+    // The controller first: a brain the kernel rejects must leave nothing behind in a shared world.
     this.controller = engine.kernel.controller(buildBrain(this.body), {
       dt: sim.dt,
       proprioception: sim.proprioception,
       updatesPerStep: sim.brainUpdatesPerStep,
       accelScale: sim.accelScale,
     });
+    try {
+      this.ownsWorld = !place;
+      this.world = place ? place.world : buildWorld(this.R, sim);
+      ({ bodies: this.bodies, joints: this.joints } = addCreature(this.R, this.world, this.body, this.masses, sim, place?.groups));
+    } catch (e) {
+      this.controller.dispose();
+      throw e;
+    }
+    this.rawBodies = (this.world.bodies as unknown as { raw: RawBodySet }).raw;
+    this.rawJoints = (this.world.impulseJoints as unknown as { raw: RawJointSet }).raw;
+    this.bodyHandles = Float64Array.from(this.bodies, (b) => b.handle);
+    this.jointHandles = Float64Array.from(this.joints, (j) => (j ? j.handle : -1));
+    const hinge = this.joints.find((j) => j !== null);
+    this.revoluteAxis = hinge ? (hinge as unknown as { rawAxis(): number }).rawAxis() : 0;
+    this.stateViews = [];
+    for (let i = 0; i < n; i++) {
+      const o = i * STATE_STRIDE;
+      this.stateViews.push(this.state.subarray(o, o + 3), this.state.subarray(o + 3, o + 7), this.state.subarray(o + 7, o + 10), this.state.subarray(o + 10, o + 13));
+    }
     this.readState();
   }
 
@@ -220,40 +317,36 @@ export class Simulation {
 
   private readState(): void {
     const s = this.state;
-    const tv = { x: 0, y: 0, z: 0 };
-    const tq = { x: 0, y: 0, z: 0, w: 1 };
+    const raw = this.rawBodies;
+    const views = this.stateViews;
     const tol = this.params.sim.contactTolerance;
-    for (let i = 0; i < this.bodies.length; i++) {
-      const rb = this.bodies[i];
+    const limbs = this.body.limbs;
+    for (let i = 0; i < this.bodyHandles.length; i++) {
+      // Rapier writes each body's f32 pose and velocities, element by element, straight into `state`
+      const h = this.bodyHandles[i];
+      raw.rbTranslation(h, views[4 * i]);
+      raw.rbRotation(h, views[4 * i + 1]);
+      raw.rbLinvel(h, views[4 * i + 2]);
+      raw.rbAngvel(h, views[4 * i + 3]);
       const o = i * STATE_STRIDE;
-      rb.translation(tv);
-      const tv_y = tv.y;
-      s[o] = tv.x;
-      s[o + 1] = tv.y;
-      s[o + 2] = tv.z;
-      rb.rotation(tq);
-      s[o + 3] = tq.x;
-      s[o + 4] = tq.y;
-      s[o + 5] = tq.z;
-      s[o + 6] = tq.w;
-      rb.linvel(tv);
-      s[o + 7] = this.linvel[i * 3] = tv.x;
-      s[o + 8] = this.linvel[i * 3 + 1] = tv.y;
-      s[o + 9] = this.linvel[i * 3 + 2] = tv.z;
-      rb.angvel(tv);
-      s[o + 10] = this.angvel[i * 3] = tv.x;
-      s[o + 11] = this.angvel[i * 3 + 1] = tv.y;
-      s[o + 12] = this.angvel[i * 3 + 2] = tv.z;
-      this.rotation[i * 4] = tq.x;
-      this.rotation[i * 4 + 1] = tq.y;
-      this.rotation[i * 4 + 2] = tq.z;
-      this.rotation[i * 4 + 3] = tq.w;
+      const i3 = i * 3, i4 = i * 4;
+      this.linvel[i3] = s[o + 7];
+      this.linvel[i3 + 1] = s[o + 8];
+      this.linvel[i3 + 2] = s[o + 9];
+      this.angvel[i3] = s[o + 10];
+      this.angvel[i3 + 1] = s[o + 11];
+      this.angvel[i3 + 2] = s[o + 12];
+      const qx = s[o + 3], qy = s[o + 4], qz = s[o + 5], qw = s[o + 6];
+      this.rotation[i4] = qx;
+      this.rotation[i4 + 1] = qy;
+      this.rotation[i4 + 2] = qz;
+      this.rotation[i4 + 3] = qw;
       // lowest point: centre y minus the box's half extents projected on world y (row y of the rotation)
-      const h = this.body.limbs[i].half;
-      const r0 = 2 * (tq.x * tq.y + tq.z * tq.w);
-      const r1 = 1 - 2 * (tq.x * tq.x + tq.z * tq.z);
-      const r2 = 2 * (tq.y * tq.z - tq.x * tq.w);
-      const bottom = tv_y - (Math.abs(r0) * h[0] + Math.abs(r1) * h[1] + Math.abs(r2) * h[2]);
+      const hf = limbs[i].half;
+      const r0 = 2 * (qx * qy + qz * qw);
+      const r1 = 1 - 2 * (qx * qx + qz * qz);
+      const r2 = 2 * (qy * qz - qx * qw);
+      const bottom = s[o + 1] - (Math.abs(r0) * hf[0] + Math.abs(r1) * hf[1] + Math.abs(r2) * hf[2]);
       this.touching[i] = bottom <= tol ? 1 : 0;
     }
     const h = this.headIndex * STATE_STRIDE;
@@ -384,6 +477,20 @@ export class Simulation {
 
   /** Advances one physics step. Returns false once the evaluation is over. */
   step(): boolean {
+    if (!this.beforePhysics()) return false;
+    this.world.step();
+    this.afterPhysics();
+    return true;
+  }
+
+  /**
+   * The step up to Rapier's: guards, fitness, the kernel, the motors. False
+   * when the evaluation is over; the world must then not be stepped for this
+   * creature (a shared world disables its bodies, see dispose()). A shared
+   * world calls this for each of its creatures, steps once, then calls
+   * afterPhysics() for each that returned true.
+   */
+  beforePhysics(): boolean {
     if (this.done) return false;
     if (this.guard()) {
       this.done = true;
@@ -404,11 +511,16 @@ export class Simulation {
     this.controller.step();
     const out = this.controller.output;
     const gain = this.params.sim.motorGain;
-    for (let i = 1; i < this.joints.length; i++) this.joints[i]!.configureMotorVelocity(out[i], gain);
-    this.world.step();
+    const raw = this.rawJoints;
+    const axis = this.revoluteAxis;
+    for (let i = 1; i < this.jointHandles.length; i++) raw.jointConfigureMotorVelocity(this.jointHandles[i], axis, out[i], gain);
+    return true;
+  }
+
+  /** After Rapier's step: count it and read the new state. */
+  afterPhysics(): void {
     this.stepIndex++;
     this.readState();
-    return true;
   }
 
   private checkUpright(): void {
@@ -444,11 +556,13 @@ export class Simulation {
     };
   }
 
+  /** Frees the kernel context, and the world if it is this creature's own; in a shared world its bodies are disabled, never removed (removal changes the other creatures' bits). */
   dispose(): void {
     if (this.disposed) return;
     this.disposed = true;
     this.controller.dispose();
-    this.world.free();
+    if (this.ownsWorld) this.world.free();
+    else for (const b of this.bodies) b.setEnabled(false);
   }
 }
 
@@ -470,14 +584,19 @@ export function unscoredResult(params: EvaluationParams, flag: Flag, notes: read
   };
 }
 
-/** Simulates and scores one genome. Never throws for a bad body or a blow-up: those come back flagged with score 0. */
+/** The result of a creature whose Simulation could not be built (what its constructor threw): 'invalid-body' with the quality problems, or 'evaluation-error'. */
+export function unsimulatedResult(params: EvaluationParams, e: unknown): EvaluationResult {
+  const notes = e instanceof InvalidBodyError ? e.problems.map((p) => `${p.reason}: ${p.message}`) : [String(e)];
+  return unscoredResult(params, e instanceof InvalidBodyError ? 'invalid-body' : 'evaluation-error', notes);
+}
+
+/** Simulates and scores one genome in a world of its own. Never throws for a bad body or a blow-up: those come back flagged with score 0. */
 export function evaluate(engine: Engine, genome: Genome, params: EvaluationParams, options: SimulationOptions = {}): EvaluationResult {
   let sim: Simulation;
   try {
     sim = new Simulation(engine, genome, params, options);
   } catch (e) {
-    const notes = e instanceof InvalidBodyError ? e.problems.map((p) => `${p.reason}: ${p.message}`) : [String(e)];
-    return unscoredResult(params, e instanceof InvalidBodyError ? 'invalid-body' : 'evaluation-error', notes);
+    return unsimulatedResult(params, e);
   }
   try {
     return sim.run();
