@@ -685,6 +685,17 @@ async function main(argv: string[]): Promise<void> {
   }
 }
 
+// A reader that stops early (`| head`) closes the pipe: stop quietly, as Unix tools do, instead of
+// dying on an unhandled EPIPE. Output to stdout is finished, so the command exits 0 at once; a closed
+// stderr only loses messages nobody reads (an evolution goes on, and its archive says how it went).
+process.stdout.on('error', (e: NodeJS.ErrnoException) => {
+  if (e.code === 'EPIPE') process.exit(0);
+  throw e;
+});
+process.stderr.on('error', (e: NodeJS.ErrnoException) => {
+  if (e.code !== 'EPIPE') throw e;
+});
+
 main(process.argv.slice(2)).catch((e: unknown) => {
   const known = e instanceof UsageError || e instanceof GenomeError || (e as { code?: string })?.code?.startsWith?.('ERR_PARSE_ARGS');
   process.stderr.write(`upright: ${known ? (e as Error).message : (e as Error)?.stack ?? String(e)}\n`);

@@ -5,6 +5,8 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { Archive } from '../server/archive.ts';
+import { loadNodeKernel } from '../server/node-engine.ts';
+import { sampleCreature } from './fixtures/archive-creatures.ts';
 import { parseGenome } from '../shared/genome.ts';
 import { quadruped } from './helpers/genomes.ts';
 
@@ -104,5 +106,36 @@ describe('upright evolve --redis', () => {
     // no run "running" at generation -1, which a later serve would evolve on its own pool (and which would stop the gallery import)
     expect(archive.listRuns()).toEqual([]);
     archive.close();
+  }, 60_000);
+});
+
+describe('a command writing into a pipe its reader has closed (| head)', () => {
+  /** `upright ARGS | head -c 100` under bash: upright's exit status and everything it wrote to stderr. */
+  function headOf(args: string[]) {
+    const quoted = [BIN, ...args].map((a) => `'${a}'`).join(' ');
+    const r = spawnSync('bash', ['-c', `${quoted} 2>"$ERR" | head -c 100 >/dev/null; echo "\${PIPESTATUS[0]}"; cat "$ERR"`], {
+      encoding: 'utf8',
+      timeout: 60_000,
+      env: { ...process.env, ERR: join(mkdtempSync(join(tmpdir(), 'upright-pipe-')), 'stderr') },
+    });
+    const [status, ...stderr] = r.stdout.split('\n');
+    return { status: Number(status), stderr: stderr.join('\n') };
+  }
+
+  it('exits 0 quietly, as Unix tools do, instead of dying on EPIPE', async () => {
+    // Far more output than a pipe holds (64 KiB), so the writer is still writing when head has gone.
+    const db = join(mkdtempSync(join(tmpdir(), 'upright-cli-')), 'export.db');
+    const kernel = await loadNodeKernel();
+    const a = Archive.open(db);
+    const r = a.createRun({ preset: 'quick', seed: 1, params: null });
+    a.transaction(() => {
+      for (let i = 0; i < 400; i++) a.insertCreature(sampleCreature(kernel, r.id, i));
+    });
+    a.close();
+    for (const args of [['export', String(r.id), '--db', db], ['random', '--seed', '1', '--count', '2000']]) {
+      const out = headOf(args);
+      expect(out.stderr, args.join(' ')).toBe('');
+      expect(out.status, args.join(' ')).toBe(0);
+    }
   }, 60_000);
 });
