@@ -1,13 +1,33 @@
 /**
  * The one seam every evaluation goes through: a batch of jobs in, a stream of
  * results out. The local worker pool (./pool.ts) implements it, InlineEvaluator
- * below does for tests and tiny runs, and a distributed queue will later.
+ * below does for tests and tiny runs, and the BullMQ queue (./queue.ts) does
+ * across machines, its workers through a local pool.
+ *
+ * Every pool thread runs BatchedEvaluation: its jobs are evaluated several
+ * creatures per Rapier world (shared/world-batch.ts), each to the same bits as
+ * evaluate() alone, which is what InlineEvaluator and the browser run.
  */
 import type { Engine } from '../shared/engine.ts';
 import type { Genome } from '../shared/genome.ts';
 import type { EvaluationParams, RapierBuild } from '../shared/params.ts';
 import { type EvaluationResult, type SimulationOptions, evaluate, unscoredResult } from '../shared/simulate.ts';
+import { WorldBatcher } from '../shared/world-batch.ts';
 import { loadNodeEngine } from './node-engine.ts';
+
+/**
+ * Creatures at once per Rapier world in a pool thread, chosen by measurement
+ * (docs/PERFORMANCE.md, "Batched evaluation"; at most MAX_CREATURES_PER_WORLD).
+ * UPRIGHT_PER_WORLD overrides it (1 turns batching off), e.g. for benchmarks.
+ */
+export const DEFAULT_PER_WORLD = 12;
+
+export function perWorldSetting(env: string | undefined = process.env.UPRIGHT_PER_WORLD): number {
+  if (env === undefined || env === '') return DEFAULT_PER_WORLD;
+  const n = Number(env);
+  if (!Number.isInteger(n) || n < 1 || n > 15) throw new Error(`UPRIGHT_PER_WORLD must be an integer from 1 to 15, got ${JSON.stringify(env)}`);
+  return n;
+}
 
 export interface EvalJob {
   /** Unique within a map() call, e.g. "run:gen:index:try". */
@@ -53,15 +73,57 @@ export function failedResult(params: EvaluationParams, reason: string): Evaluati
   return unscoredResult(params, 'evaluation-error', [reason]);
 }
 
-/** Evaluates jobs in the calling thread, loading one engine per Rapier build on first use. Also what each pool worker runs. */
+/** Evaluates jobs one at a time in the calling thread, each in a world of its own, loading one engine per Rapier build on first use. */
 export function localEvaluation(): (job: EvalJob) => Promise<EvaluationResult> {
+  const engines = engineCache();
+  return async ({ genome, params, options }) => evaluate(await engines(params.sim.rapierBuild), genome, params, options);
+}
+
+function engineCache(): (build: RapierBuild) => Promise<Engine> {
   const engines = new Map<RapierBuild, Promise<Engine>>();
-  return async ({ genome, params, options }) => {
-    const build = params.sim.rapierBuild;
+  return (build) => {
     let engine = engines.get(build);
     if (!engine) engines.set(build, (engine = loadNodeEngine(build)));
-    return evaluate(await engine, genome, params, options);
+    return engine;
   };
+}
+
+/**
+ * What each pool thread runs: jobs come in one at a time and are evaluated
+ * perWorld per Rapier world, a world's free slot taking the next job as a
+ * creature ends; onResult gets each result as its creature ends, with how
+ * many creatures shared its world. The stepping runs in slices of sliceMs
+ * between turns of the event loop, so new jobs arrive while it runs.
+ * Errors are not caught: they end the thread (the pool retries its jobs).
+ */
+export class BatchedEvaluation<T> {
+  private readonly engines = engineCache();
+  private readonly batcher: WorldBatcher<T>;
+  private scheduled = false;
+
+  constructor(
+    readonly perWorld: number,
+    onResult: (tag: T, result: EvaluationResult, shared: number) => void,
+    private readonly sliceMs = 20,
+  ) {
+    this.batcher = new WorldBatcher<T>((tag, result, info) => onResult(tag, result, info.shared), { perWorld });
+  }
+
+  /** Queues a job; alone: in a world of its own (a retry, so that a creature that crashes its world cannot take others with it twice). */
+  async add(tag: T, { genome, params, options }: EvalJob, alone = false): Promise<void> {
+    const engine = await this.engines(params.sim.rapierBuild);
+    this.batcher.add(engine, { genome, params, options, tag }, alone);
+    this.schedule();
+  }
+
+  private schedule(): void {
+    if (this.scheduled) return;
+    this.scheduled = true;
+    setImmediate(() => {
+      this.scheduled = false;
+      if (this.batcher.run(this.sliceMs)) this.schedule();
+    });
+  }
 }
 
 /** Evaluates one job at a time in the calling thread: for tests and tiny runs. It cannot survive a hang or a process.exit. */

@@ -2,8 +2,10 @@
  * `./bin/upright worker --redis URL`: evaluates the jobs of the queue that a
  * coordinator fills (./queue.ts), on any machine with the project installed.
  *
- * The BullMQ processor hands each job to a local WorkerPool (./pool.ts), one
- * evaluation per thread, each thread with its own Rapier and kernel. That
+ * The BullMQ processor hands each job to a local WorkerPool (./pool.ts), each
+ * thread with its own Rapier and kernel, evaluating its jobs several creatures
+ * per Rapier world; so the worker takes as many jobs at once as the pool
+ * holds (WorkerPool.capacity), not one per thread. That
  * keeps evaluations off this process's event loop, so BullMQ keeps renewing
  * the job locks while they run, and it brings the pool's guarantees along: a
  * thread that crashes or hangs is replaced and its job retried once, then
@@ -23,7 +25,7 @@ export const DEFAULT_LOCK_MS = 30_000;
 export interface QueueWorkerOptions {
   url: string;
   queueName?: string;
-  /** Jobs at once, i.e. evaluation threads. */
+  /** Evaluation threads (each evaluating several jobs at once, see WorkerPool). */
   concurrency: number;
   /** The job lock's duration, also the stalled-job check's period (default DEFAULT_LOCK_MS); short in tests. */
   lockMs?: number;
@@ -38,7 +40,10 @@ export interface QueueWorker {
 }
 
 export async function startQueueWorker(o: QueueWorkerOptions): Promise<QueueWorker> {
-  const executor = o.executor ?? (await WorkerPool.create({ workers: o.concurrency }));
+  const pool = o.executor ? null : await WorkerPool.create({ workers: o.concurrency });
+  const executor = o.executor ?? pool!;
+  // BullMQ jobs in hand at once: as many as the pool's threads hold (a test's executor: one per thread)
+  const jobsAtOnce = pool ? pool.capacity : o.concurrency;
   const lockMs = o.lockMs ?? DEFAULT_LOCK_MS;
   const worker = new Worker<QueueJobData, string>(
     o.queueName ?? DEFAULT_QUEUE,
@@ -55,7 +60,7 @@ export async function startQueueWorker(o: QueueWorkerOptions): Promise<QueueWork
     },
     {
       connection: { url: o.url },
-      concurrency: o.concurrency,
+      concurrency: jobsAtOnce,
       name: workerName(o.concurrency),
       lockDuration: lockMs,
       stalledInterval: lockMs,

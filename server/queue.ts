@@ -21,7 +21,7 @@ import { createHash } from 'node:crypto';
 import { hostname } from 'node:os';
 import { Queue, QueueEvents } from 'bullmq';
 import type { EvaluationResult } from '../shared/simulate.ts';
-import { type EvalJob, type EvalOutcome, type Evaluator, MAX_ATTEMPTS, failedResult } from './evaluator.ts';
+import { DEFAULT_PER_WORLD, type EvalJob, type EvalOutcome, type Evaluator, MAX_ATTEMPTS, failedResult } from './evaluator.ts';
 import { Batch } from './batch.ts';
 
 export const DEFAULT_QUEUE = 'upright';
@@ -206,9 +206,13 @@ export class QueueEvaluator implements Evaluator {
     }
   }
 
-  /** Threads of the connected workers, at least 1: evolve.ts sizes its screening batches by it. */
+  /**
+   * Jobs evaluated at once: the connected workers' threads (at least 1), each
+   * evaluating DEFAULT_PER_WORLD creatures per world (./pool.ts); evolve.ts
+   * sizes its screening batches by it.
+   */
   get concurrency(): number {
-    return Math.max(1, this.status.threads);
+    return Math.max(1, this.status.threads) * DEFAULT_PER_WORLD;
   }
 
   map(jobs: readonly EvalJob[], onResult: (o: EvalOutcome) => void | Promise<void>, signal?: AbortSignal): Promise<void> {

@@ -50,11 +50,14 @@ beforeAll(async () => {
 });
 
 describe('WorkerPool', () => {
-  it('gives results bit-identical to evaluating in this thread', async () => {
+  it('gives results bit-identical to evaluating in this thread, several creatures per world', async () => {
     const pool = await WorkerPool.create({ workers: 2 });
     try {
-      expect(pool.concurrency).toBe(2);
+      expect(pool.perWorld).toBeGreaterThan(1);
+      expect(pool.concurrency).toBe(2 * pool.perWorld);
       const out = await collect(pool, jobs);
+      // each thread shared one world among its three jobs; InlineEvaluator gave each a world of its own
+      expect(pool.stats.maxShared).toBe(3);
       expect([...out.keys()].sort()).toEqual(jobs.map((j) => j.key).sort());
       for (const j of jobs) {
         expect(out.get(j.key)!.attempts).toBe(1);
@@ -117,7 +120,7 @@ describe('WorkerPool', () => {
   });
 
   it('abort: an already aborted signal starts nothing; the pool goes on afterwards', async () => {
-    const pool = await WorkerPool.create({ workers: 2 });
+    const pool = await WorkerPool.create({ workers: 2, perWorld: 1 });
     try {
       const seen: string[] = [];
       await pool.map(jobs, (o) => void seen.push(o.key), AbortSignal.abort());
@@ -128,6 +131,24 @@ describe('WorkerPool', () => {
       expect(seen.length).toBeGreaterThanOrEqual(1);
       expect(seen.length).toBeLessThanOrEqual(3); // the first result, and the two jobs running when it came
 
+      const out = await collect(pool, jobs.slice(0, 2));
+      for (const j of jobs.slice(0, 2)) expect(bits(out.get(j.key)!.result)).toEqual(expected.get(j.key));
+    } finally {
+      await pool.close();
+    }
+  });
+
+  it('abort with batched threads: the jobs no thread holds yet are dropped', async () => {
+    const pool = await WorkerPool.create({ workers: 2 });
+    try {
+      const many = Array.from({ length: 3 * pool.capacity }, (_, i) => ({ ...jobs[i % jobs.length], key: `many:${i}` }));
+      const ac = new AbortController();
+      const seen: string[] = [];
+      await pool.map(many, (o) => void (seen.push(o.key), ac.abort()), ac.signal);
+      expect(seen.length).toBeGreaterThanOrEqual(1);
+      // the first result, and what the threads held when the abort came (the first one's room was refilled before it)
+      expect(seen.length).toBeLessThanOrEqual(pool.capacity + 1);
+      expect(seen.length).toBeLessThan(many.length);
       const out = await collect(pool, jobs.slice(0, 2));
       for (const j of jobs.slice(0, 2)) expect(bits(out.get(j.key)!.result)).toEqual(expected.get(j.key));
     } finally {

@@ -12,7 +12,7 @@ import { join } from 'node:path';
 import { Queue } from 'bullmq';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { Archive } from '../server/archive.ts';
-import { type EvalJob, type EvalOutcome, type Evaluator, InlineEvaluator } from '../server/evaluator.ts';
+import { DEFAULT_PER_WORLD, type EvalJob, type EvalOutcome, type Evaluator, InlineEvaluator } from '../server/evaluator.ts';
 import { evolve } from '../server/evolve.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
 import { OUTAGE_REMINDER_SECONDS, QueueEvaluator, type QueueStatus, jobIdOf, queueStatusPrinter, toWire } from '../server/queue.ts';
@@ -285,7 +285,7 @@ describe('QueueEvaluator', () => {
     const name = queueName();
     const statuses: QueueStatus[] = [];
     const e = await coordinator(name, (s) => statuses.push(s));
-    expect(e.concurrency).toBe(1); // no workers yet, but evolve.ts sizes batches by it
+    expect(e.concurrency).toBe(DEFAULT_PER_WORLD); // no workers yet, but evolve.ts sizes batches by it (jobs at once: a thread's per world)
     const controller = new AbortController();
     const got: EvalOutcome[] = [];
     const aborted = e.map(jobs(3), (o) => void got.push(o), controller.signal);
@@ -310,7 +310,7 @@ describe('QueueEvaluator', () => {
       expect(o.attempts, o.key).toBe(1);
       expect(o.result, o.key).toEqual(expected.get(o.key)!.result);
     }
-    await waitFor('3 threads', () => e.concurrency === 3);
+    await waitFor('3 threads', () => e.concurrency === 3 * DEFAULT_PER_WORLD);
   });
 
   it('gives a job that keeps failing as a flagged result after 2 attempts', async () => {

@@ -19,7 +19,7 @@
 #define MAX_CONNS (MAX_NEURONS * 10)
 #define MAX_SIGNALS (MAX_LIMBS * SENSORS_PER_LIMB + MAX_NEURONS)
 #define STATE_STRIDE 13 /* p xyz, q xyzw, v xyz, w xyz */
-#define MAX_CTX 8
+#define MAX_CTX 64 /* creatures at once per kernel instance: a batched world holds up to 15 */
 
 #define EXPORT __attribute__((used, visibility("default")))
 
