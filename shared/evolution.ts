@@ -198,13 +198,31 @@ export function applySettings(params: EvolutionParams, settings: readonly string
       value = raw;
     }
     let node = out;
+    let shape: Record<string, z.ZodType> | undefined = evolutionParamsSchema.shape;
     for (const [i, key] of path.entries()) {
-      if (!Object.hasOwn(node, key)) throw new Error(`--set ${path.join('.')}: no parameter ${JSON.stringify(path.slice(0, i + 1).join('.'))}`);
+      // a parameter the schema knows may be set even when the run leaves it out (an optional one)
+      const known = Object.hasOwn(node, key) || (shape !== undefined && Object.hasOwn(shape, key));
+      if (!known) throw new Error(`--set ${path.join('.')}: no parameter ${JSON.stringify(path.slice(0, i + 1).join('.'))}`);
       if (i === path.length - 1) node[key] = value;
-      else node = node[key] as Record<string, unknown>;
+      else {
+        if (node[key] === undefined || node[key] === null) node[key] = {};
+        node = node[key] as Record<string, unknown>;
+        shape = objectShape(shape?.[key]);
+      }
     }
   }
   return evolutionParamsSchema.parse(out);
+}
+
+/** The fields of an object schema, through optional and nullable wrappers. */
+function objectShape(t: z.ZodType | undefined): Record<string, z.ZodType> | undefined {
+  let u: unknown = t;
+  for (let i = 0; i < 4 && u; i++) {
+    if (u instanceof z.ZodObject) return u.shape as Record<string, z.ZodType>;
+    if (u instanceof z.ZodOptional || u instanceof z.ZodNullable) u = u.unwrap();
+    else return undefined;
+  }
+  return undefined;
 }
 
 export function evaluationParamsFor(p: EvolutionParams, generation: number): EvaluationParams {

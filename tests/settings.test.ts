@@ -20,6 +20,14 @@ describe('evolve --set PATH=VALUE', () => {
     expect(p.selection.kind).toBe('fixed-temperature');
   });
 
+  it('sets an optional parameter the run leaves out, and checks it', () => {
+    expect(base.sim).not.toHaveProperty('contactNaturalFrequency');
+    expect(applySettings(base, ['sim.contactNaturalFrequency=10']).sim.contactNaturalFrequency).toBe(10);
+    expect(applySettings(base, ['fitness.maxStepMotion=1']).fitness.maxStepMotion).toBe(1);
+    expect(() => applySettings(base, ['sim.contactNaturalFrequency=-1'])).toThrow(/contactNaturalFrequency/);
+    expect(() => applySettings(base, ['sim.contactNaturalFrequence=10'])).toThrow(/no parameter "sim.contactNaturalFrequence"/);
+  });
+
   it('rejects unknown paths, malformed settings and invalid values with what is wrong', () => {
     expect(() => applySettings(base, ['fitness.varient=paper'])).toThrow(/no parameter "fitness.varient"/);
     expect(() => applySettings(base, ['population'])).toThrow(/path=value/);
