@@ -9,7 +9,8 @@ import { timingSafeEqual } from 'node:crypto';
 import { existsSync } from 'node:fs';
 import { readFile } from 'node:fs/promises';
 import { createServer as createHttpServer, type Server } from 'node:http';
-import type { AddressInfo } from 'node:net';
+import { type AddressInfo, isIP } from 'node:net';
+import { hostname } from 'node:os';
 import { basename, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { z } from 'zod';
@@ -53,6 +54,11 @@ export interface ServerOptions {
   clientDir?: string;
   /** Required for state-changing requests when listening beyond loopback (default: env UPRIGHT_TOKEN). */
   token?: string;
+  /**
+   * Beyond loopback, the host names (besides IP addresses, this machine's name and the bound
+   * name) that requests may carry in Host (default: env UPRIGHT_HOSTS, comma-separated).
+   */
+  allowedHosts?: readonly string[];
   /** Resume runs left running by a previous server (default true). */
   resume?: boolean;
   /** Runs evolving at once (default 4). */
@@ -118,10 +124,40 @@ const genealogyQuery = z
 const eventsQuery = z.object({ lastEventId: z.string().optional() }).strict();
 
 function tokenMatches(got: string | undefined, token: string): boolean {
-  if (!got?.startsWith('Bearer ')) return false;
-  const a = Buffer.from(got.slice(7));
+  // The scheme is case-insensitive (RFC 9110 §11.1): "bearer" and "BEARER" are "Bearer".
+  const m = /^bearer +(.*)$/i.exec(got ?? '');
+  if (!m) return false;
+  const a = Buffer.from(m[1]);
   const b = Buffer.from(token);
   return a.length === b.length && timingSafeEqual(a, b);
+}
+
+/**
+ * Which Host headers the server answers (421 otherwise), so that a web page
+ * cannot read it through DNS rebinding: the page's requests would carry its own
+ * host name. Loopback servers answer to loopback names and their own address.
+ * Beyond loopback also to any IP address (a page served from an address cannot
+ * be rebound), this machine's name, the bound name, and the names allowed
+ * explicitly (UPRIGHT_HOSTS); a name under which other people reach the server
+ * (a DNS name, a proxy's) must be listed there.
+ */
+export function hostPolicy(bound: string, extra: readonly string[] = []): { test(hostHeader: string): boolean; names: string } {
+  const loopback = bound === 'localhost' || bound === '::1' || /^127\.\d+\.\d+\.\d+$/.test(bound);
+  const names = new Set(['localhost', '127.0.0.1', '[::1]', bound.includes(':') ? `[${bound}]` : bound]);
+  if (!loopback) {
+    names.delete('0.0.0.0');
+    names.delete('[::]');
+    for (const n of [hostname(), ...extra]) if (n.trim()) names.add(n.trim().toLowerCase());
+  }
+  const list = [...names].join(', ') + (loopback ? '' : ' and IP addresses (more names: UPRIGHT_HOSTS)');
+  return {
+    names: list,
+    test(hostHeader: string) {
+      const name = hostHeader.replace(/:\d+$/, '').toLowerCase();
+      if (names.has(name)) return true;
+      return !loopback && (isIP(name) === 4 || (name.startsWith('[') && name.endsWith(']') && isIP(name.slice(1, -1)) === 6));
+    },
+  };
 }
 
 /** The run as the API shows it: the archive's record, and whether (and how far) it is evolving here. */
@@ -176,10 +212,7 @@ async function listen(
   gallery: FirstStartResult | null,
 ): Promise<UprightServer> {
   const keepAliveMs = o.keepAliveMs ?? SSE_KEEP_ALIVE_MS;
-  // Loopback servers answer only to loopback host names, so a web page cannot
-  // reach them through DNS rebinding (its requests would carry its own host name).
-  const loopbackBound = host === 'localhost' || host === '::1' || /^127\.\d+\.\d+\.\d+$/.test(host);
-  const allowedHosts = new Set(['localhost', '127.0.0.1', '[::1]', host.includes(':') ? `[${host}]` : host]);
+  const hostAllowed = hostPolicy(host, o.allowedHosts ?? (process.env.UPRIGHT_HOSTS ?? '').split(','));
 
   const app = express();
   app.disable('x-powered-by');
@@ -197,10 +230,9 @@ async function listen(
       'Content-Security-Policy',
       "default-src 'self'; script-src 'self' 'unsafe-inline' 'wasm-unsafe-eval'; style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; connect-src 'self'; worker-src 'self' blob:; object-src 'none'; base-uri 'self'; form-action 'self'; frame-ancestors 'none'",
     );
-    if (loopbackBound) {
-      const hostHeader = req.headers.host ?? '';
-      const name = hostHeader.replace(/:\d+$/, '').toLowerCase();
-      if (!allowedHosts.has(name)) return next(new HttpError(421, `this server answers only to ${[...allowedHosts].join(', ')}, not to Host "${hostHeader.slice(0, 100)}"`, 'Host'));
+    const hostHeader = req.headers.host ?? '';
+    if (!hostAllowed.test(hostHeader)) {
+      return next(new HttpError(421, `this server answers only to ${hostAllowed.names}, not to Host "${hostHeader.slice(0, 100)}"`, 'Host'));
     }
     next();
   });
@@ -227,6 +259,11 @@ async function listen(
     (req, _res, next) => {
       if (!req.is('application/json')) {
         return next(new HttpError(415, `the request body must be JSON with "Content-Type: application/json" (got ${JSON.stringify(req.get('content-type') ?? 'none')})`, 'Content-Type'));
+      }
+      // JSON is UTF-8 (RFC 8259 §8.1); another charset would be decoded into a garbled body
+      const charset = /;\s*charset\s*=\s*"?([^";\s]*)/i.exec(req.get('content-type') ?? '')?.[1];
+      if (charset !== undefined && !/^utf-?8$/i.test(charset)) {
+        return next(new HttpError(415, `the request body must be UTF-8 JSON: Content-Type names charset ${JSON.stringify(charset.slice(0, 40))}`, 'Content-Type'));
       }
       next();
     },

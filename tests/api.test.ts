@@ -5,6 +5,7 @@
  * finishes with a complete archive.
  */
 import { mkdirSync, writeFileSync } from 'node:fs';
+import { hostname } from 'node:os';
 import { join } from 'node:path';
 import Database from 'better-sqlite3';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
@@ -116,6 +117,9 @@ describe('the JSON API', () => {
       { name: 'unknown Rapier build', method: 'POST', path: '/api/runs', json: { preset: 'quick', rapierBuild: 'native' }, status: 400, field: 'rapierBuild' },
       { name: 'text/plain body', method: 'POST', path: '/api/runs', raw: JSON.stringify({ preset: 'quick' }), headers: { 'content-type': 'text/plain' }, status: 415, field: 'Content-Type' },
       { name: 'no content type', method: 'POST', path: '/api/runs', raw: JSON.stringify({ preset: 'quick' }), status: 415, field: 'Content-Type' },
+      // JSON is UTF-8: another charset once decoded the body into a garbled 400
+      { name: 'JSON said to be UTF-16', method: 'POST', path: '/api/runs', raw: JSON.stringify({ preset: 'quick' }), headers: { 'content-type': 'application/json; charset=utf-16' }, status: 415, field: 'Content-Type', message: /UTF-8.*"utf-16"/ },
+      { name: 'JSON said to be Latin-1', method: 'POST', path: '/api/runs', raw: JSON.stringify({ preset: 'quick' }), headers: { 'content-type': 'application/json;charset="ISO-8859-1"' }, status: 415, field: 'Content-Type' },
       { name: 'oversized body', method: 'POST', path: '/api/runs', raw: big, headers: { 'content-type': 'application/json' }, status: 413, field: 'body' },
       { name: 'a body on pause', method: 'POST', path: `/api/runs/${live.id}/pause`, json: { force: true }, status: 400, field: 'body' },
       { name: 'cross-site Origin', method: 'POST', path: '/api/runs', json: { preset: 'quick' }, headers: { origin: 'http://evil.example' }, status: 403, field: 'Origin' },
@@ -228,14 +232,52 @@ describe('the JSON API', () => {
         const p = await call(g, 'POST', '/api/runs/1/stop', { headers });
         expect(p.status).toBe(401);
       }
-      // reads need no token; with it, a state change gets past the check (to a 404 here)
+      // reads need no token; with it, a state change gets past the check (to a 404 here), whatever the scheme's case
       expect((await call(g, 'GET', '/api/runs')).status).toBe(200);
-      const ok = await call(g, 'POST', '/api/runs/424242/pause', { headers: { authorization: 'Bearer s3cret-token' } });
-      expect(ok.status).toBe(404);
+      for (const scheme of ['Bearer', 'bearer', 'BEARER']) {
+        const ok = await call(g, 'POST', '/api/runs/424242/pause', { headers: { authorization: `${scheme} s3cret-token` } });
+        expect(ok.status, scheme).toBe(404);
+      }
       expect((await call(g, 'GET', '/api/runs')).body).toEqual([]);
+      // a body in UTF-8, said so, gets past the Content-Type check (to the body's own 400 here)
+      const utf8 = await call(g, 'POST', '/api/runs', {
+        raw: JSON.stringify({ preset: 'quick', population: 1 }),
+        headers: { authorization: 'Bearer s3cret-token', 'content-type': 'application/json; charset=UTF-8' },
+      });
+      expect(utf8.status, utf8.text).toBe(400);
+      expect(utf8.body.field).toBe('population');
       await expect(createServer({ db: join(tmp.dir, 'x.db'), host: '127.0.0.3', port: 0, token: '', evaluator: new InlineEvaluator() })).rejects.toThrow(/UPRIGHT_TOKEN/);
     } finally {
       await guarded.close();
+    }
+
+    // Beyond loopback (every interface here) reads need no token, so the Host is checked there too, or a page
+    // could read the archive through DNS rebinding: IP addresses, this machine's name, and the names allowed.
+    const wide = await createServer({ db: join(tmp.dir, 'wide.db'), host: '0.0.0.0', port: 0, token: 's3cret-token', allowedHosts: ['upright.example'], evaluator: new InlineEvaluator(), clientDir });
+    try {
+      const port = new URL(wide.url).port;
+      const at = `http://127.0.0.1:${port}`;
+      const hosts: [string, number][] = [
+        [`evil.example:${port}`, 421],
+        ['evil.example', 421],
+        [`upright.example.evil.example:${port}`, 421],
+        [`127.0.0.1:${port}`, 200],
+        [`192.168.1.20:${port}`, 200],
+        [`[::1]:${port}`, 200],
+        [`[fe80::1]:${port}`, 200],
+        [`${hostname()}:${port}`, 200],
+        [`upright.example:${port}`, 200],
+        ['UPRIGHT.EXAMPLE', 200],
+      ];
+      for (const [host, status] of hosts) {
+        for (const path of ['/api/runs', '/']) {
+          const r = await rawRequest(at, 'GET', path, { host });
+          expect(r.status, `${host} ${path}: ${r.text.slice(0, 200)}`).toBe(status);
+          if (status === 421) expect(JSON.parse(r.text)).toMatchObject({ field: 'Host', error: expect.stringMatching(/UPRIGHT_HOSTS/) });
+        }
+      }
+    } finally {
+      await wide.close();
     }
 
     // the run was not disturbed: it went on meanwhile (or has already finished), and finishes complete
