@@ -61,7 +61,7 @@ commands:
                                         score N random creatures (a run's first N generation-0 tries) by P's fitness at
                                         generation G: count, mean, sd, median, max, share ≥ 0.5 and ≥ 10, flagged
   runs [--db PATH] [--json]             list runs
-  export RUN_ID [--db PATH] [--format jsonl|alife]
+  export RUN_ID [--db PATH] [--format jsonl|alife] [--positions]
                                         one JSON line per creature, or the ALife phylogeny CSV
   report RUN_ID [--db PATH] [--out DIR] [--generation K]
                                         figures (PNG) and summary.json for docs/RESULTS.md, from the archive
@@ -356,7 +356,12 @@ async function cmdRuns(args: string[]): Promise<void> {
 }
 
 async function cmdExport(args: string[]): Promise<void> {
-  const { values, positionals } = parseArgs({ args, options: { db: { type: 'string' }, format: { type: 'string' } }, allowPositionals: true, strict: true });
+  const { values, positionals } = parseArgs({
+    args,
+    options: { db: { type: 'string' }, format: { type: 'string' }, positions: { type: 'boolean' } },
+    allowPositionals: true,
+    strict: true,
+  });
   if (positionals.length !== 1) throw new UsageError('export takes one RUN_ID');
   const runId = intOption(positionals[0], 'RUN_ID', undefined, 1, Number.MAX_SAFE_INTEGER);
   const format = values.format ?? 'jsonl';
@@ -365,13 +370,24 @@ async function cmdExport(args: string[]): Promise<void> {
   try {
     if (!archive.getRun(runId)) throw new UsageError(`no run ${runId} in ${values.db ?? DEFAULT_DB}`);
     if (format === 'alife') {
+      if (values.positions) throw new UsageError('--positions applies to --format jsonl only (the phylogeny CSV is made of ids)');
       // the ALife data standard's phylogeny CSV: id, ancestor_list, origin_time (+ fitness, operator)
       process.stdout.write(alifeCsv(archive.pedigree(runId)));
       return;
     }
+    // Ids follow the order creatures finished in, which varies from run to run; a creature's place,
+    // (generation, index), does not: parentsAt gives the parents by place, and --positions leaves the
+    // ids out altogether, so that two runs of the same seed and parameters export the same text.
+    const PLACE = 2 ** 21; // above any index (populations are at most 100,000)
+    const at = new Map<number, number>(); // id → generation · PLACE + index, for the parents that follow
+    const place = (id: number | null) => {
+      const p = id === null ? undefined : at.get(id);
+      return p === undefined ? null : [Math.floor(p / PLACE), p % PLACE];
+    };
     for (const c of archive.iterateCreatures(runId)) {
+      at.set(c.id, c.generation * PLACE + c.index);
       const line = {
-        id: c.id,
+        ...(values.positions ? {} : { id: c.id }),
         generation: c.generation,
         index: c.index,
         genome: c.genome,
@@ -380,7 +396,8 @@ async function cmdExport(args: string[]): Promise<void> {
         damage: c.damage,
         flags: c.flags,
         gait: c.gait,
-        parents: [c.parentA, c.parentB],
+        ...(values.positions ? {} : { parents: [c.parentA, c.parentB] }),
+        parentsAt: [place(c.parentA), place(c.parentB)],
         operator: c.operator,
         elite: c.elite,
       };

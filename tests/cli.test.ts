@@ -5,6 +5,9 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { Archive } from '../server/archive.ts';
+import { type EvalOutcome, type Evaluator, InlineEvaluator } from '../server/evaluator.ts';
+import { evolve } from '../server/evolve.ts';
+import { presetParams } from '../shared/evolution.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
 import { sampleCreature } from './fixtures/archive-creatures.ts';
 import { parseGenome } from '../shared/genome.ts';
@@ -138,4 +141,54 @@ describe('a command writing into a pipe its reader has closed (| head)', () => {
       expect(out.status, args.join(' ')).toBe(0);
     }
   }, 60_000);
+});
+
+describe('upright export', () => {
+  it('--positions: two runs of one seed export the same lines, whatever order their creatures finished in', async () => {
+    const kernel = await loadNodeKernel();
+    const folder = mkdtempSync(join(tmpdir(), 'upright-export-'));
+    // The same run twice; the second evaluator reports each batch backwards, as a busy pool may.
+    const backwards = (): Evaluator => {
+      const inline = new InlineEvaluator();
+      return {
+        concurrency: 1,
+        close: () => inline.close(),
+        async map(jobs, onResult, signal) {
+          const got: EvalOutcome[] = [];
+          await inline.map(jobs, (o) => void got.push(o), signal);
+          for (const o of got.reverse()) await onResult(o);
+        },
+      };
+    };
+    const dbs = [join(folder, 'forwards.db'), join(folder, 'backwards.db')];
+    for (const [k, evaluator] of [new InlineEvaluator(), backwards()].entries()) {
+      const archive = Archive.open(dbs[k]);
+      const r = archive.createRun({ preset: 'quick', seed: 4, params: presetParams('quick', { population: 4, elite: 1, generations: 2 }) });
+      expect((await evolve({ archive, evaluator, kernel, runId: r.id })).status).toBe('finished');
+      archive.close();
+    }
+    const exported = (db: string, extra: string[] = []) => {
+      const r = run(['export', '1', '--db', db, ...extra]);
+      expect(r.code, r.err).toBe(0);
+      return r.out.trim().split('\n');
+    };
+    // by id the two differ (ids follow completion order)...
+    const [a, b] = dbs.map((db) => exported(db));
+    expect(a).toHaveLength(12);
+    expect(a).not.toEqual(b);
+    // ...by place they agree, line for line
+    const [pa, pb] = dbs.map((db) => exported(db, ['--positions']));
+    expect(pa).toEqual(pb);
+    const lines = pa.map((l) => JSON.parse(l));
+    expect(lines[0]).not.toHaveProperty('id');
+    expect(lines[0]).not.toHaveProperty('parents');
+    expect(lines[0].parentsAt).toEqual([null, null]);
+    // every later creature's parents are in the generation before it, by place; the default lines say the same with ids
+    const byId = new Map(a.map((l) => JSON.parse(l)).map((c) => [c.id, c]));
+    for (const [i, line] of a.map((l) => JSON.parse(l)).entries()) {
+      expect(line.parentsAt, `line ${i}`).toEqual(line.parents.map((p: number | null) => (p === null ? null : [byId.get(p).generation, byId.get(p).index])));
+      if (line.generation > 0) expect(line.parentsAt[0][0]).toBe(line.generation - 1);
+    }
+    expect(run(['export', '1', '--db', dbs[0], '--format', 'alife', '--positions']).code).toBe(2);
+  }, 120_000);
 });
