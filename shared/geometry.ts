@@ -113,3 +113,80 @@ export function boxPenetration(a: Box, b: Box): number {
   for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) if (!test(cross(A[i], B[j]))) return 0;
   return best;
 }
+
+/** Scratch for boxPenetrationAt: the two boxes' axes (columns, 3 × 3 each), the centre offset, the half extents. */
+const SAT = new Float64Array(27);
+const A_ = 0, B_ = 9, T_ = 18, HA = 21, HB = 24;
+
+/** The overlap of the two boxes in SAT along axis (x, y, z): Infinity when the axis is degenerate (skipped). */
+function satOverlap(x: number, y: number, z: number): number {
+  const P = SAT;
+  const len2 = x * x + y * y + z * z;
+  if (len2 < 1e-12) return Infinity; // parallel edges: covered by face axes
+  const inv = 1 / Math.sqrt(len2);
+  const n0 = x * inv, n1 = y * inv, n2 = z * inv;
+  const ra =
+    P[HA] * Math.abs(P[A_] * n0 + P[A_ + 1] * n1 + P[A_ + 2] * n2) +
+    P[HA + 1] * Math.abs(P[A_ + 3] * n0 + P[A_ + 4] * n1 + P[A_ + 5] * n2) +
+    P[HA + 2] * Math.abs(P[A_ + 6] * n0 + P[A_ + 7] * n1 + P[A_ + 8] * n2);
+  const rb =
+    P[HB] * Math.abs(P[B_] * n0 + P[B_ + 1] * n1 + P[B_ + 2] * n2) +
+    P[HB + 1] * Math.abs(P[B_ + 3] * n0 + P[B_ + 4] * n1 + P[B_ + 5] * n2) +
+    P[HB + 2] * Math.abs(P[B_ + 6] * n0 + P[B_ + 7] * n1 + P[B_ + 8] * n2);
+  return ra + rb - Math.abs(P[T_] * n0 + P[T_ + 1] * n1 + P[T_ + 2] * n2);
+}
+
+/** Writes the columns of q's rotation matrix (quatToMatrix's rows, transposed) into SAT at o. */
+function satAxes(s: ArrayLike<number>, q: number, o: number): void {
+  const x = s[q], y = s[q + 1], z = s[q + 2], w = s[q + 3];
+  const P = SAT;
+  P[o] = 1 - 2 * (y * y + z * z);
+  P[o + 1] = 2 * (x * y + z * w);
+  P[o + 2] = 2 * (x * z - y * w);
+  P[o + 3] = 2 * (x * y - z * w);
+  P[o + 4] = 1 - 2 * (x * x + z * z);
+  P[o + 5] = 2 * (y * z + x * w);
+  P[o + 6] = 2 * (x * z + y * w);
+  P[o + 7] = 2 * (y * z - x * w);
+  P[o + 8] = 1 - 2 * (x * x + y * y);
+}
+
+/**
+ * boxPenetration() of two boxes whose centres and rotations sit in a flat
+ * state array (centre x y z at oa / ob, rotation x y z w right after), without
+ * allocating: the same arithmetic in the same order, hence the same bits
+ * (tests/geometry.test.ts). For the simulation's interpenetration guard.
+ */
+export function boxPenetrationAt(s: ArrayLike<number>, oa: number, ha: Vec3, ob: number, hb: Vec3): number {
+  const P = SAT;
+  satAxes(s, oa + 3, A_);
+  satAxes(s, ob + 3, B_);
+  P[T_] = s[ob] - s[oa];
+  P[T_ + 1] = s[ob + 1] - s[oa + 1];
+  P[T_ + 2] = s[ob + 2] - s[oa + 2];
+  P[HA] = ha[0];
+  P[HA + 1] = ha[1];
+  P[HA + 2] = ha[2];
+  P[HB] = hb[0];
+  P[HB + 1] = hb[1];
+  P[HB + 2] = hb[2];
+  let best = Infinity;
+  for (let i = 0; i < 2; i++) {
+    const o = i === 0 ? A_ : B_;
+    for (let k = 0; k < 3; k++) {
+      const overlap = satOverlap(P[o + 3 * k], P[o + 3 * k + 1], P[o + 3 * k + 2]);
+      if (overlap <= 0) return 0;
+      if (overlap < best) best = overlap;
+    }
+  }
+  for (let i = 0; i < 3; i++) {
+    const a0 = P[A_ + 3 * i], a1 = P[A_ + 3 * i + 1], a2 = P[A_ + 3 * i + 2];
+    for (let j = 0; j < 3; j++) {
+      const b0 = P[B_ + 3 * j], b1 = P[B_ + 3 * j + 1], b2 = P[B_ + 3 * j + 2];
+      const overlap = satOverlap(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0);
+      if (overlap <= 0) return 0;
+      if (overlap < best) best = overlap;
+    }
+  }
+  return best;
+}

@@ -20,10 +20,10 @@ import { type EvaluationParams, type GenerationSchedule, type SimParams, schedul
 import { type Phenotype, develop, limbBox } from './develop.ts';
 import { type QualityProblem, checkQuality } from './quality.ts';
 import { buildBrain } from './brain.ts';
-import { type FitnessResult, type GaitFigures, type LimbMass, FitnessAccumulator } from './fitness.ts';
+import { type FitnessResult, type Frame, type GaitFigures, type LimbMass, FitnessAccumulator } from './fitness.ts';
 import { type Controller, STATE_STRIDE } from './kernel.ts';
 import type { Engine, Rapier } from './engine.ts';
-import { type Box, type Quat, type Vec3, QUAT_IDENTITY, boxBottom, boxPenetration, qconj, qmul, quatFromTo, rotate } from './geometry.ts';
+import { type Box, type Quat, type Vec3, QUAT_IDENTITY, boxPenetrationAt, qconj, qmul, quatFromTo, rotate } from './geometry.ts';
 
 export const FLAGS = ['invalid-body', 'non-finite', 'runaway-speed', 'interpenetration', 'joint-failure', 'evaluation-error', 'fell'] as const;
 export type Flag = (typeof FLAGS)[number];
@@ -223,6 +223,11 @@ export class Simulation {
   private readonly angvel: Float64Array;
   private readonly rotation: Float64Array;
   private readonly head: [number, number, number] = [0, 0, 0];
+  /** What the fitness reads each step: these same arrays, always. */
+  private readonly frameView: Frame;
+  /** Each limb's lowest point now, and its bounding sphere's radius. */
+  private readonly bottom: Float64Array;
+  private readonly radius: Float64Array;
   /** The step path's Rapier calls, straight to the raw sets (the wrappers' scratch copies cost as much as the calls). */
   private readonly rawBodies: RawBodySet;
   private readonly rawJoints: RawJointSet;
@@ -269,6 +274,9 @@ export class Simulation {
     this.linvel = new Float64Array(n * 3);
     this.angvel = new Float64Array(n * 3);
     this.rotation = new Float64Array(n * 4);
+    this.bottom = new Float64Array(n);
+    this.radius = Float64Array.from(this.body.limbs, ({ half: h }) => Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]));
+    this.frameView = { touching: this.touching, linvel: this.linvel, angvel: this.angvel, rotation: this.rotation, head: this.head };
     this.penetrationEvery = Math.max(1, Math.round(PENETRATION_CHECK_SECONDS / sim.dt));
     this.q0rel = this.body.limbs.map((l) => (l.parent < 0 ? QUAT_IDENTITY : qmul(qconj(this.body.limbs[l.parent].rotation), l.rotation)));
     this.fitness = new FitnessAccumulator(this.masses, this.schedule, params.fitness, sim.dt);
@@ -347,6 +355,7 @@ export class Simulation {
       const r1 = 1 - 2 * (qx * qx + qz * qz);
       const r2 = 2 * (qy * qz - qx * qw);
       const bottom = s[o + 1] - (Math.abs(r0) * hf[0] + Math.abs(r1) * hf[1] + Math.abs(r2) * hf[2]);
+      this.bottom[i] = bottom;
       this.touching[i] = bottom <= tol ? 1 : 0;
     }
     const h = this.headIndex * STATE_STRIDE;
@@ -452,27 +461,28 @@ export class Simulation {
   /** Deepest penetration between limbs not jointed together, or into the ground. */
   maxPenetration(): number {
     const limbs = this.body.limbs;
-    const boxes = limbs.map((_, i) => this.box(i));
+    const s = this.state;
+    const radius = this.radius;
     let worst = 0;
-    for (let i = 0; i < boxes.length; i++) {
-      worst = Math.max(worst, -boxBottom(boxes[i]));
-      const hi = limbs[i].half;
-      const ri = Math.sqrt(hi[0] * hi[0] + hi[1] * hi[1] + hi[2] * hi[2]);
-      for (let j = i + 1; j < boxes.length; j++) {
+    for (let i = 0; i < limbs.length; i++) {
+      // into the ground: the box's lowest point, as readState() found it (boxBottom()'s arithmetic)
+      worst = Math.max(worst, -this.bottom[i]);
+      const ri = radius[i];
+      const oi = i * STATE_STRIDE;
+      for (let j = i + 1; j < limbs.length; j++) {
         if (limbs[j].parent === i || limbs[i].parent === j) continue;
-        const hj = limbs[j].half;
-        const rj = Math.sqrt(hj[0] * hj[0] + hj[1] * hj[1] + hj[2] * hj[2]);
-        const a = boxes[i].center, b = boxes[j].center;
-        const dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        const rj = radius[j];
+        const oj = j * STATE_STRIDE;
+        const dx = s[oi] - s[oj], dy = s[oi + 1] - s[oj + 1], dz = s[oi + 2] - s[oj + 2];
         if (dx * dx + dy * dy + dz * dz > (ri + rj) * (ri + rj)) continue;
-        worst = Math.max(worst, boxPenetration(boxes[i], boxes[j]));
+        worst = Math.max(worst, boxPenetrationAt(s, oi, limbs[i].half, oj, limbs[j].half));
       }
     }
     return worst;
   }
 
-  private frame() {
-    return { touching: this.touching, linvel: this.linvel, angvel: this.angvel, rotation: this.rotation, head: this.head };
+  private frame(): Frame {
+    return this.frameView;
   }
 
   /** Advances one physics step. Returns false once the evaluation is over. */

@@ -1,64 +1,94 @@
 /**
- * Where a simulation step's time goes: `node --import tsx tests/bench/step-parts.ts`.
- * On the reference set of `npm run bench` (the first 5 viable genomes of seed
- * 4242 plus its first 9-limb one), times each part of Simulation.step() by
- * wrapping it: Rapier's world.step, reading poses and velocities back, the
- * guards (and inside them the interpenetration and joint checks, run every
- * 0.1 s), the C kernel, the motor calls and the fitness. The wrappers add a
- * little time of their own to every part; read the shares, not the sum.
+ * Where a simulation step's time goes: `node --import tsx tests/bench/step-parts.ts
+ * [--per-world K] [--world metric|authors] [--count N] [--seconds S]`.
+ *
+ * Without --per-world: the reference set of `npm run bench` (the first 5
+ * viable genomes of seed 4242 plus its first 9-limb one), each in a world of
+ * its own as evaluate() runs it. With --per-world K: the first N (default 24)
+ * viable genomes of seed 4242, K per world as the Node evaluator runs them.
+ * Times each part of the step by wrapping it (on the prototypes): Rapier's
+ * world.step, reading poses and velocities back, the guards (and inside them
+ * the interpenetration and joint checks, run every 0.1 s), the C kernel, the
+ * motor calls and the fitness. The wrappers add a little time of their own
+ * to every part (two clock reads per call, most to the motor calls, one per
+ * joint); read the shares, not the sum. "ours" is the whole step less Rapier's.
  */
+import { parseArgs } from 'node:util';
 import { loadNodeEngine } from '../../server/node-engine.ts';
-import { evaluationParams } from '../../shared/params.ts';
 import { randomGenome } from '../../shared/random-genome.ts';
 import { develop } from '../../shared/develop.ts';
 import { Rng } from '../../shared/rng.ts';
-import { Simulation } from '../../shared/simulate.ts';
+import { Simulation, evaluate } from '../../shared/simulate.ts';
+import { Controller } from '../../shared/kernel.ts';
+import { FitnessAccumulator } from '../../shared/fitness.ts';
+import { evaluateBatched } from '../../shared/world-batch.ts';
+import { parseWorldName, worldEvaluationParams, worldPriors } from '../../shared/worlds.ts';
 import type { Genome } from '../../shared/genome.ts';
 
+const { values } = parseArgs({
+  options: { 'per-world': { type: 'string' }, world: { type: 'string' }, count: { type: 'string' }, seconds: { type: 'string' } },
+});
+const perWorld = values['per-world'] ? Number(values['per-world']) : 0;
+const worldName = parseWorldName(values.world);
 const engine = await loadNodeEngine('simd-compat');
+const params = worldEvaluationParams(worldName, {
+  sim: { rapierBuild: 'simd-compat' },
+  fitness: values.seconds ? { baseSeconds: Number(values.seconds) } : {},
+});
+const priors = worldPriors(worldName);
 const set: Genome[] = [];
-let nine: Genome | null = null;
-for (let i = 0; set.length < 5 || !nine; i++) {
-  const g = randomGenome(Rng.from(4242, i), engine.kernel).genome;
-  if (set.length < 5) set.push(g);
-  else if (develop(g, engine.kernel).limbs.length === 9) nine = g;
+if (perWorld) {
+  for (let i = 0; set.length < Number(values.count ?? 24); i++) set.push(randomGenome(Rng.from(4242, i), engine.kernel, priors).genome);
+} else {
+  let nine: Genome | null = null;
+  for (let i = 0; set.length < 5 || !nine; i++) {
+    const g = randomGenome(Rng.from(4242, i), engine.kernel, priors).genome;
+    if (set.length < 5) set.push(g);
+    else if (develop(g, engine.kernel).limbs.length === 9) nine = g;
+  }
+  set.push(nine);
 }
-set.push(nine);
-const params = evaluationParams({ sim: { rapierBuild: 'simd-compat' } });
+
 const micros: Record<string, number> = {};
-let steps = 0;
+let timing = false;
 type Fn = (...a: unknown[]) => unknown;
-function time(obj: Record<string, unknown>, name: string, label: string) {
-  const raw = (obj[name] as Fn).bind(obj);
-  obj[name] = (...a: unknown[]) => {
+function time(proto: object, name: string, label: string) {
+  const p = proto as Record<string, Fn>;
+  const raw = p[name];
+  p[name] = function (this: unknown, ...a: unknown[]) {
+    if (!timing) return raw.apply(this, a);
     const t = performance.now();
-    const r = raw(...a);
+    const r = raw.apply(this, a);
     micros[label] = (micros[label] ?? 0) + (performance.now() - t) * 1000;
     return r;
   };
 }
+// the raw joint set's class, from a throwaway world
+const probe = new engine.rapier.World({ x: 0, y: 0, z: 0 });
+const rawJointsProto = Object.getPrototypeOf((probe.impulseJoints as unknown as { raw: object }).raw) as object;
+probe.free();
+time(engine.rapier.World.prototype, 'step', 'rapier world.step');
+time(Simulation.prototype, 'readState', 'read state back');
+time(Simulation.prototype, 'guard', 'guards (all)');
+time(Simulation.prototype, 'maxPenetration', '  interpenetration check');
+time(Simulation.prototype, 'jointError', '  joint check');
+time(Controller.prototype, 'step', 'C kernel');
+time(FitnessAccumulator.prototype, 'step', 'fitness');
+time(rawJointsProto, 'jointConfigureMotorVelocity', 'motor calls');
+
+let steps = 0;
+let whole = 0;
 for (let rep = 0; rep < 3; rep++) {
-  for (const g of set) {
-    const sim = new Simulation(engine, g, params);
-    const s = sim as unknown as Record<string, Record<string, unknown> & { step: Fn }> & Record<string, unknown>;
-    if (rep > 0) { // the first pass warms the JIT
-      time(s.world, 'step', 'rapier world.step');
-      time(s, 'readState', 'read state back');
-      time(s, 'guard', 'guards (all)');
-      time(s, 'maxPenetration', '  interpenetration check');
-      time(s, 'jointError', '  joint check');
-      time(s.controller, 'step', 'C kernel');
-      time(s.fitness, 'step', 'fitness');
-      for (const j of s.joints as unknown as (Record<string, unknown> | null)[]) if (j) time(j, 'configureMotorVelocity', 'motor calls');
-    }
-    const t = performance.now();
-    while (sim.step());
-    if (rep > 0) {
-      micros['whole step'] = (micros['whole step'] ?? 0) + (performance.now() - t) * 1000;
-      steps += sim.stepIndex;
-    }
-    sim.dispose();
+  timing = rep > 0; // the first pass warms the JIT
+  const t = performance.now();
+  const results = perWorld ? evaluateBatched(engine, set.map((genome) => ({ genome, params })), { perWorld }).results : set.map((g) => evaluate(engine, g, params));
+  if (timing) {
+    whole += (performance.now() - t) * 1000;
+    steps += results.reduce((n, r) => n + r.steps, 0);
   }
 }
-const whole = micros['whole step'];
+micros['whole step'] = whole;
+micros['ours (whole − rapier)'] = whole - micros['rapier world.step'];
+console.log(`${worldName} world, ${perWorld ? `${perWorld} per world, ${set.length} creatures` : 'one creature per world, the reference set'}; per creature-step:`);
 for (const [k, v] of Object.entries(micros)) console.log(`${k.padEnd(26)} ${(v / steps).toFixed(2).padStart(7)} µs/step  ${((100 * v) / whole).toFixed(1).padStart(5)}%`);
+console.log(`ours / rapier: ${(micros['ours (whole − rapier)'] / micros['rapier world.step']).toFixed(3)}`);
