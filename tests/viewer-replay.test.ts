@@ -176,6 +176,32 @@ describe('Player', () => {
       r.dispose();
     }
   });
+
+  it('restart plays from the start, also after the end (it once waited there, paused)', () => {
+    const r = new Replay(engine, genome, params);
+    const tasks: (() => void)[] = [];
+    const p = new Player(r, () => {}, () => 0, (fn) => tasks.push(fn));
+    try {
+      p.play();
+      p.finish();
+      p.frame(0);
+      expect(r.finished).toBe(true);
+      expect(p.playing).toBe(false);
+      p.restart();
+      expect(r.step).toBe(0);
+      expect(p.playing).toBe(true);
+      p.frame(1000 / 60);
+      p.frame(2000 / 60);
+      expect(r.step).toBeGreaterThan(0);
+      // mid-way, paused: restart goes back to the start and plays too
+      p.pause();
+      p.restart();
+      expect(r.step).toBe(0);
+      expect(p.playing).toBe(true);
+    } finally {
+      r.dispose();
+    }
+  });
 });
 
 describe('routes', () => {

@@ -256,11 +256,18 @@ describe.skipIf(SKIP)('creature viewer in Chromium', () => {
       await page.evaluate(() => window.__viewer!.finish());
       expect(await text(page, 'replay-status')).toBe('verified');
       expect(await text(page, 'replay-score')).toBe(String(child.result.fitness));
+      // ⟲ restart after the end plays it again from the start
+      await page.getByTestId('restart').click();
+      expect(await page.evaluate(() => ({ playing: window.__viewer!.playing, runs: window.__viewer!.runs }))).toEqual({ playing: true, runs: 2 });
 
-      // without a score there is nothing to verify, but the score is shown
-      await page.goto(`${statics.url}${STATIC_PREFIX}viewer.html#${encodeLinkFragment({ genome: child.genome, evaluation: child.params })}`);
-      await page.reload(); // a fragment-only navigation does not reload the page
-      expect(await viewerState(page)).toBe('ready');
+      // Another link pasted into the same tab (only the fragment changes) shows that creature: here
+      // one without a score, so there is nothing to verify, but the score is shown.
+      await page.goto(`${statics.url}${STATIC_PREFIX}viewer.html#${encodeLinkFragment({ genome: child.genome, evaluation: child.params, title: 'walker, unscored' })}`);
+      await page.waitForFunction(
+        () => document.querySelector('[data-testid="creature-title"]')?.textContent === 'walker, unscored' && window.__viewer?.state === 'ready',
+        undefined,
+        { timeout: 60_000, polling: 50 },
+      );
       await page.evaluate(() => window.__viewer!.finish());
       expect(await text(page, 'replay-status')).toBe('replayed');
       expect(await text(page, 'replay-score')).toBe(String(child.result.fitness));

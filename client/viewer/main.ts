@@ -83,6 +83,9 @@ window.addEventListener('error', (e) => {
   showError(messageOf(e.error ?? e.message));
 });
 window.addEventListener('unhandledrejection', (e) => showError(messageOf(e.reason)));
+// The creature is read from the address once, at load; a new fragment (another self-contained link
+// pasted into the same tab) changes only the fragment, so load the page again for it.
+window.addEventListener('hashchange', () => location.reload());
 
 function expectedScore(src: CreatureSource) {
   if (src.archived) return { fitness: src.archived.fitness, area: src.archived.area, damage: src.archived.damage };

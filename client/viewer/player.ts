@@ -179,11 +179,14 @@ export class Player {
     return this.seekTarget ?? this.replay.step;
   }
 
+  /** Back to the start, playing (after the end too: a restart is to watch it again). */
   restart(): void {
     this.replay.restart();
     this.carry = 0;
     this.seekTarget = null;
     this.release();
+    this.playing = true;
+    this.kick();
   }
 
   /** Runs to the end at once (test hook). */
