@@ -44,6 +44,10 @@ export const WORLDS: Readonly<Record<WorldName, World>> = Object.freeze({
       // [code, via CFM 0.01] ODE's soft velocity motor acts as a damper of gain 1/CFM
       motorGain: 100,
       dropHeight: 0.01, // [code]
+      // [calibrated] ODE's contact mode 0 bounds friction by mu = 1 N a contact point, not by
+      // mu × the normal force: on creatures of 10–30 kg that is a slippery floor. Rapier's
+      // friction is Coulomb's; 0.02 gives ODE's population of random creatures best (docs/RESULTS.md)
+      friction: 0.02,
       // guards scaled to boxes ten times larger [choice]
       contactTolerance: 0.01,
       maxPenetration: 0.25,
