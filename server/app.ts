@@ -161,8 +161,8 @@ export function hostPolicy(bound: string, extra: readonly string[] = []): { test
 }
 
 /** The run as the API shows it: the archive's record, and whether (and how far) it is evolving here. */
-function runDto(manager: RunManager, r: RunRecord) {
-  return { ...r, active: manager.isActive(r.id), progress: manager.progressOf(r.id) };
+function runDto(manager: RunManager, archive: Archive, r: RunRecord) {
+  return { ...r, generationsDone: archive.completeGenerations(r.id), active: manager.isActive(r.id), progress: manager.progressOf(r.id) };
 }
 
 /** The creature as the API shows it, with what the viewer needs to replay it exactly. */
@@ -314,19 +314,19 @@ async function listen(
   api
     .route('/runs')
     .get(noQuery, (_req, res) => {
-      res.json(archive.listRuns().map((r) => runDto(manager, r)));
+      res.json(archive.listRuns().map((r) => runDto(manager, archive, r)));
     })
     .post(guard, noQuery, ...jsonBody, (req, res) => {
       const body = parse(createRunSchema, req.body, undefined, 'body');
       const created = manager.create(body);
-      res.status(201).location(`/api/runs/${created.id}`).json(runDto(manager, created));
+      res.status(201).location(`/api/runs/${created.id}`).json(runDto(manager, archive, created));
     })
     .all(methodNotAllowed('GET, HEAD, POST'));
 
   api
     .route('/runs/:id')
     .get(noQuery, (req, res) => {
-      res.json(runDto(manager, run(req)));
+      res.json(runDto(manager, archive, run(req)));
     })
     .all(methodNotAllowed('GET, HEAD'));
 
@@ -336,7 +336,7 @@ async function listen(
       .post(guard, noQuery, ...noBody, async (req, res) => {
         const r = run(req);
         const after = await manager[action](r.id);
-        res.json(runDto(manager, after));
+        res.json(runDto(manager, archive, after));
       })
       .all(methodNotAllowed('POST'));
   }

@@ -519,6 +519,11 @@ export class Archive {
   }
 
   /** Ordered by generation. */
+  /** How many generations of the run are complete (the progress line's "N of G generations done"). */
+  completeGenerations(runId: number): number {
+    return (this.stmt.completeGenerations.get(runId) as { n: number }).n;
+  }
+
   generationStats(runId: number): GenerationStats[] {
     return (this.stmt.stats.all(runId) as GenerationRow[]).map((r) => ({
       runId: r.run_id,
@@ -729,6 +734,7 @@ function prepareStatements(db: Database.Database) {
          screening_sd = excluded.screening_sd, complete = excluded.complete, updated_at = excluded.updated_at`,
     ),
     stats: db.prepare(`SELECT * FROM generations WHERE run_id = ? ORDER BY generation`),
+    completeGenerations: db.prepare(`SELECT COUNT(*) AS n FROM generations WHERE run_id = ? AND complete = 1`),
     getScreening: db.prepare(`SELECT tries, flagged, mean, m2 FROM screening WHERE run_id = ?`),
     putScreening: db.prepare(
       `INSERT INTO screening (run_id, tries, flagged, mean, m2) VALUES (@runId, @tries, @flagged, @mean, @m2)

@@ -78,6 +78,8 @@ export const runSchema = z.object({
   status: runStatusSchema,
   /** Highest generation with any creature, −1 before the first. */
   generation: int,
+  /** Generations complete (of params.generations + 1: generations 0 … G). */
+  generationsDone: int.optional(),
   createdAt: z.string(),
   updatedAt: z.string(),
   note: z.string().nullable(),

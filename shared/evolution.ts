@@ -113,17 +113,17 @@ export const PRESETS: Record<
   }
 > = {
   'paper-a': {
-    description: 'The galloper: 95 creatures, elite 25, 100 generations, generation 0 screened for high scores (paper: 55.1k tries)',
+    description: 'The galloper: 95 creatures, elite 25, generations 0–100, generation 0 screened for high scores (paper: 55.1k tries)',
     overrides: { population: 95, elite: 25, generations: 100, minScore: 2.4 },
     printedMinScore: 10,
   },
   'paper-b': {
-    description: 'The crawl-stepper: 1000 creatures, elite 25, 10 generations, generation 0 screened (paper: 5.1k tries)',
+    description: 'The crawl-stepper: 1000 creatures, elite 25, generations 0–10, generation 0 screened (paper: 5.1k tries)',
     overrides: { population: 1000, elite: 25, generations: 10, minScore: 0.05 },
     printedMinScore: 0.5,
   },
   'paper-plain': {
-    description: 'Section IV-A1: 1000 creatures, elite 25, 20 generations, no screening',
+    description: 'Section IV-A1: 1000 creatures, elite 25, generations 0–20, no screening',
     overrides: { population: 1000, elite: 25, generations: 20, minScore: null },
   },
   upright: {
@@ -140,7 +140,7 @@ export const PRESETS: Record<
     },
   },
   quick: {
-    description: 'A small smoke run: 12 creatures, elite 2, 3 generations of 2 s evaluations',
+    description: 'A small smoke run: 12 creatures, elite 2, generations 0–3, evaluations of 2 s growing 0.5 s a generation (3.5 s at generation 3)',
     overrides: {
       population: 12,
       elite: 2,

@@ -111,6 +111,10 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
     expect(await page.getByTestId('run-resume').isDisabled()).toBe(true);
     // the run is in the list
     await expect.poll(() => page.locator(`[data-testid="run-row"][data-run-id="${runId}"]`).getAttribute('data-status')).toBe('finished');
+    // and it counts generations as the progress line does ("3 of 3 generations done" once read "2 / 2" there)
+    const row = page.locator(`[data-testid="run-row"][data-run-id="${runId}"] [data-testid="run-generations"]`);
+    await expect.poll(() => row.textContent()).toBe('3 / 3');
+    expect(await row.getAttribute('title')).toBe('3 of 3 generations done (0–2)');
 
     // the best creature of each generation, linked to the viewer and the genealogy page
     const gens = (await call(server.url, 'GET', `/api/runs/${runId}/generations`)).body as { generation: number; bestCreatureId: number }[];

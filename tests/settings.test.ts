@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
-import { applySettings, presetParams } from '../shared/evolution.ts';
+import { PRESETS, PRESET_NAMES, applySettings, presetParams } from '../shared/evolution.ts';
+import { scheduleFor } from '../shared/params.ts';
 
 
 describe('evolve --set PATH=VALUE', () => {
@@ -61,5 +62,26 @@ describe('POST /api/runs overrides', () => {
     expect(paramsFromRequest(createRunSchema.parse({ preset: 'upright', mustEndUpright: false })).fitness.mustEndUpright).toBe(false);
     expect(paramsFromRequest(createRunSchema.parse({ preset: 'upright' })).fitness.mustEndUpright).toBe(true);
     expect(createRunSchema.safeParse({ preset: 'paper-b', mustEndUpright: 'yes' }).success).toBe(false);
+  });
+});
+
+describe('preset descriptions', () => {
+  // The dashboard shows them beside the form; they once said "3 generations of 2 s evaluations" for
+  // generations 0–3 whose last creatures are evaluated for 3.5 s.
+  it('say what their parameters are: creatures, elite, generations 0–G and any evaluation lengths given', () => {
+    for (const name of PRESET_NAMES) {
+      const d = PRESETS[name].description;
+      const p = presetParams(name);
+      if (/ creatures/.test(d)) expect(d, name).toContain(`${p.population} creatures, elite ${p.elite}, generations 0–${p.generations}`);
+      const first = /evaluations of ([\d.]+) s/.exec(d);
+      if (first) expect(Number(first[1]), name).toBe(scheduleFor(p.fitness, 0).seconds);
+      const growing = /growing ([\d.]+) s a generation \(([\d.]+) s at generation (\d+)\)/.exec(d);
+      if (first) expect(growing, `${name}: an evaluation length that grows says so`).not.toBeNull();
+      if (growing) {
+        expect(Number(growing[1]), name).toBe(p.fitness.perGenerationSeconds);
+        expect(Number(growing[3]), name).toBe(p.generations);
+        expect(Number(growing[2]), name).toBe(scheduleFor(p.fitness, p.generations).seconds);
+      }
+    }
   });
 });

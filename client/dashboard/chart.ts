@@ -69,9 +69,26 @@ export function renderChart(el: SVGSVGElement, stats: readonly GenerationStatsDt
   el.append(svg('path', { d: `${path([...upper, ...lower])} Z`, class: 'band', 'data-testid': 'chart-band' }));
   el.append(svg('path', { d: path(done.map((s) => [x(s.generation), y(s.mean)])), class: 'mean', 'data-testid': 'chart-mean' }));
   el.append(svg('path', { d: path(done.map((s) => [x(s.generation), y(s.best)])), class: 'best', 'data-testid': 'chart-best' }));
-  for (const s of done) {
+  for (const [i, s] of done.entries()) {
+    const before = done[i - 1];
+    // Every creature, elites too, is scored afresh in each generation, under that generation's longer
+    // evaluation and larger μ (damage weight): the best score can fall although the best creature lives on.
+    const dropped = before !== undefined && before.generation === s.generation - 1 && s.best < before.best;
+    const why = dropped
+      ? ` (below generation ${before.generation}'s ${score(before.best)}: every generation scores its creatures afresh, elites too, under a longer evaluation and a larger damage weight μ)`
+      : '';
+    if (dropped) {
+      el.append(
+        svg(
+          'text',
+          { x: x(s.generation), y: y(s.best) + 14, 'text-anchor': 'middle', class: 'drop-note', 'data-testid': 'chart-drop', 'data-generation': s.generation },
+          '↓ re-scored',
+          svg('title', {}, `generation ${s.generation}: best ${score(s.best)}${why}`),
+        ),
+      );
+    }
     el.append(
-      svg('circle', { cx: x(s.generation), cy: y(s.best), r: 3, class: 'best-dot' }, svg('title', {}, `generation ${s.generation}: best ${score(s.best)}, mean ${score(s.mean)} ± ${score(s.sd)}`)),
+      svg('circle', { cx: x(s.generation), cy: y(s.best), r: 3, class: 'best-dot' }, svg('title', {}, `generation ${s.generation}: best ${score(s.best)}, mean ${score(s.mean)} ± ${score(s.sd)}${why}`)),
       svg('circle', { cx: x(s.generation), cy: y(s.mean), r: 2.5, class: 'mean-dot' }, svg('title', {}, `generation ${s.generation}: mean ${score(s.mean)} ± ${score(s.sd)}`)),
     );
   }

@@ -9,6 +9,20 @@ const planned = (r: RunDto) => {
   return { generations: typeof p?.generations === 'number' ? p.generations : null, population: typeof p?.population === 'number' ? p.population : null };
 };
 
+/**
+ * Generations done of the run's generations 0…G, counted as the run's progress line counts them
+ * ("3 of 4 generations done (0–3)" is 3 / 4 here).
+ */
+function generationsCell(r: RunDto, last: number | null): HTMLElement {
+  const done = r.generationsDone ?? (r.status === 'finished' ? r.generation + 1 : Math.max(r.generation, 0));
+  if (last === null) return h('td', { class: 'num', 'data-testid': 'run-generations' }, String(done));
+  return h(
+    'td',
+    { class: 'num', 'data-testid': 'run-generations', title: `${done} of ${last + 1} generations done (0–${last})` },
+    `${done} / ${last + 1}`,
+  );
+}
+
 export function renderRunsList(el: HTMLElement, runs: readonly RunDto[], selected: number | null, open: (id: number) => void): void {
   if (runs.length === 0) {
     fill(el, h('p', { class: 'muted', 'data-testid': 'no-runs' }, 'No runs yet: start one below.'));
@@ -19,7 +33,7 @@ export function renderRunsList(el: HTMLElement, runs: readonly RunDto[], selecte
     h(
       'table',
       { class: 'table runs', 'data-testid': 'runs-list' },
-      h('thead', {}, h('tr', {}, h('th', {}, 'run'), h('th', {}, 'preset'), h('th', {}, 'status'), h('th', { class: 'num' }, 'generation'), h('th', {}, 'started'))),
+      h('thead', {}, h('tr', {}, h('th', {}, 'run'), h('th', {}, 'preset'), h('th', {}, 'status'), h('th', { class: 'num' }, 'generations done'), h('th', {}, 'started'))),
       h(
         'tbody',
         {},
@@ -44,7 +58,7 @@ export function renderRunsList(el: HTMLElement, runs: readonly RunDto[], selecte
               gallery && h('div', { class: 'run-title', 'data-testid': 'run-title', title: gallery.description }, gallery.title),
             ),
             h('td', {}, h('span', { class: `badge ${r.status}` }, r.status)),
-            h('td', { class: 'num' }, `${Math.max(r.generation, 0)}${p.generations === null ? '' : ` / ${p.generations}`}`),
+            generationsCell(r, p.generations),
             h('td', { class: 'muted', title: r.createdAt }, short(r.createdAt)),
           );
           row.addEventListener('click', (e) => {
