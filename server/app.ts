@@ -511,8 +511,9 @@ async function listen(
     // The viewer's asset URLs are relative ('./assets/…'): a <base> back to the
     // app root, relative so that a path prefix still works, makes them resolve
     // from /c/RUN/CREATURE, for the browser's preload scanner too.
+    // A malformed address (/c/abc/def) gets the viewer too, with 404: the page says what is wrong with it.
     app.get('/c/:run/:creature', async (req, res, next) => {
-      if (!/^\d{1,15}$/.test(String(req.params.run)) || !/^\d{1,15}$/.test(String(req.params.creature))) return next();
+      const wellFormed = /^\d{1,15}$/.test(String(req.params.run)) && /^\d{1,15}$/.test(String(req.params.creature));
       let html: string;
       try {
         html = await readFile(viewer, 'utf8');
@@ -521,7 +522,7 @@ async function listen(
       }
       const up = req.path.endsWith('/') ? '../../../' : '../../';
       res.setHeader('Cache-Control', 'no-cache');
-      res.type('html').send(html.replace(/<head(\s[^>]*)?>/i, (m) => `${m}\n    <base href="${up}" />`));
+      res.status(wellFormed ? 200 : 404).type('html').send(html.replace(/<head(\s[^>]*)?>/i, (m) => `${m}\n    <base href="${up}" />`));
     });
     app.use(
       express.static(clientDir, {

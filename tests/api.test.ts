@@ -206,7 +206,9 @@ describe('the JSON API', () => {
       expect(r.status, where).toBeLessThan(500);
       expect(r.text, where).not.toContain(SECRET);
       expect(r.text, where).not.toContain('root:');
-      expect(errorSchema.safeParse(JSON.parse(r.text)).success, where).toBe(true);
+      // under /c/ a malformed creature address gets the viewer page, which says what is wrong; elsewhere a JSON error
+      if (p.startsWith('/c/')) expect(r.text, where).toContain('stub viewer');
+      else expect(errorSchema.safeParse(JSON.parse(r.text)).success, where).toBe(true);
     }
     // DNS rebinding: a loopback server refuses other host names
     const rebound = await rawRequest(base, 'GET', '/api/runs', { host: 'evil.example:80' });
@@ -216,7 +218,13 @@ describe('the JSON API', () => {
     expect((await rawRequest(base, 'GET', '/')).text).toContain('stub dashboard');
     expect((await rawRequest(base, 'GET', '/assets/app.js')).status).toBe(200);
     expect((await rawRequest(base, 'GET', `/c/${live.id}/1`)).text).toContain('stub viewer');
-    expect((await rawRequest(base, 'GET', '/c/abc/1')).status).toBe(404);
+    // a malformed creature address gets the viewer, with 404, so that the page can say what is wrong (not raw JSON)
+    for (const p of ['/c/abc/1', '/c/abc/def']) {
+      const r = await rawRequest(base, 'GET', p);
+      expect(r.status, p).toBe(404);
+      expect(r.headers['content-type'], p).toMatch(/^text\/html/);
+      expect(r.text, p).toContain('stub viewer');
+    }
 
     // beyond loopback (here another loopback address stands in for it), state changes need the token
     const guarded = await createServer({ db: join(tmp.dir, 'guarded.db'), host: '127.0.0.2', port: 0, token: 's3cret-token', evaluator: new InlineEvaluator(), clientDir });

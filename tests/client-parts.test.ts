@@ -76,4 +76,40 @@ describe.skipIf(SKIP)('dashboard and genealogy parts', () => {
       ['11 / 11', '11 of 11 generations done (0–10)'],
     ]);
   });
+
+  it('a crossover of a creature with itself is drawn with the two-parent line, and its tooltip names the parent twice', async () => {
+    const graph: PedigreeGraphDto = {
+      creature: 4,
+      runId: 1,
+      depth: 1,
+      nodes: [
+        { id: 4, generation: 1, fitness: 2, operator: 'crossover', elite: false }, // parents 1 and 1
+        { id: 5, generation: 1, fitness: 1, operator: 'mutate-a', elite: false }, // a copy of 2
+        { id: 6, generation: 1, fitness: 1, operator: 'crossover', elite: false }, // parents 2 and 3
+        { id: 1, generation: 0, fitness: 1, operator: 'random', elite: false },
+        { id: 2, generation: 0, fitness: 1, operator: 'random', elite: false },
+        { id: 3, generation: 0, fitness: 1, operator: 'random', elite: false },
+      ],
+      edges: [
+        { child: 4, parent: 1, share: 1 },
+        { child: 5, parent: 2, share: 1 },
+        { child: 6, parent: 2, share: 0.5 },
+        { child: 6, parent: 3, share: 0.5 },
+      ],
+    };
+    const drawn = await page.evaluate(async (g) => {
+      const host = document.getElementById('host')!;
+      const tooltip = new window.parts!.Tooltip();
+      window.parts!.renderPedigreeGraph(host, g, { contribution: new Map(g.nodes.map((n) => [n.id, 0.5])), measure: 'pedigree', href: (id) => `#${id}`, tooltip });
+      const classes = Array.from(host.querySelectorAll('path.edge')).map((p) => (p as SVGPathElement & { __data__: { child: number; parent: number } }).__data__).map((e, i) => [`${e.child}←${e.parent}`, host.querySelectorAll('path.edge')[i].getAttribute('class')]);
+      const node = host.querySelector('[data-creature-id="4"]')!;
+      node.dispatchEvent(new PointerEvent('pointerenter', { clientX: 10, clientY: 10 }));
+      await new Promise((r) => requestAnimationFrame(r));
+      return { classes, tip: tooltip.el.textContent };
+    }, graph);
+    expect(Object.fromEntries(drawn.classes)).toEqual({ '4←1': 'edge pair selfed', '5←2': 'edge single', '6←2': 'edge pair', '6←3': 'edge pair' });
+    expect(drawn.tip).toMatch(/crossover/);
+    expect(drawn.tip).toMatch(/parents#1 twice \(with itself\)/);
+    expect(errors.filter((e) => !/Failed to load resource/.test(e))).toEqual([]); // the favicon
+  });
 });

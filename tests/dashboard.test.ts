@@ -127,6 +127,9 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
       `genealogy.html?creature=${last.bestCreatureId}`,
     );
 
+    // numbers never wrap inside themselves
+    for (const td of await page.locator('[data-testid="best-creatures"] td.num').all()) expect(await td.evaluate((e) => getComputedStyle(e).whiteSpace)).toBe('nowrap');
+
     // each row's gait class, from a replay on the server, as the API gives it
     expect(await page.locator('[data-testid="best-creatures"] thead th').allTextContents()).toContain('gait');
     const gaitOf = (table: string, id: number) => page.locator(`[data-testid="${table}"] [data-testid="gait-cell"][data-creature="${id}"]`);
@@ -153,6 +156,24 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
     await page.waitForFunction(() => window.__viewer?.state === 'ready');
     await page.evaluate(() => window.__viewer!.finish());
     await expect.poll(() => page.getByTestId('gait-class').getAttribute('data-gait')).toBe(api.gait.class);
+    expect(unexpected(errors)).toEqual([]);
+    await page.close();
+  });
+
+  it('?run= that names no run says so instead of showing another run', async () => {
+    const page = await browser.newPage();
+    const errors = collectPageErrors(page);
+    expect((await call(server.url, 'GET', '/api/runs')).body.length).toBeGreaterThan(0); // there is a run it could have shown
+    await page.goto(`${server.url}/?run=abc`);
+    await page.getByTestId('runs-list').waitFor();
+    const note = page.getByTestId('run-param-error');
+    await note.waitFor();
+    expect(await note.textContent()).toMatch(/^“\?run=abc” is not a run/);
+    expect(await page.getByTestId('run-view').count()).toBe(0);
+    // a run chosen from the list replaces the note
+    await page.getByTestId('run-link').first().click();
+    await page.getByTestId('run-view').waitFor();
+    expect(await note.count()).toBe(0);
     expect(unexpected(errors)).toEqual([]);
     await page.close();
   });

@@ -220,9 +220,12 @@ describe.skipIf(SKIP)('creature viewer in Chromium', () => {
       expect([last.fitness, last.area, last.damage]).toEqual([parent.result.fitness, parent.result.area, parent.result.damage]);
       expect(await text(page, 'replay-status')).toBe('verified');
 
-      // the other shortcuts
+      // the other shortcuts: r restarts and plays (at half speed here, so that it is still playing when looked at)
+      await page.evaluate(() => window.__viewer!.setSpeed(0.5));
+      const runs = await page.evaluate(() => window.__viewer!.runs);
       await page.keyboard.press('r');
-      expect(await page.evaluate(() => window.__viewer!.step)).toBe(0);
+      expect(await page.evaluate(() => ({ runs: window.__viewer!.runs, playing: window.__viewer!.playing }))).toEqual({ runs: runs + 1, playing: true });
+      await page.evaluate(() => window.__viewer!.pause());
       const speed = await page.evaluate(() => window.__viewer!.speed);
       await page.keyboard.press('-');
       expect(await page.evaluate(() => window.__viewer!.speed)).not.toBe(speed);
@@ -256,6 +259,13 @@ describe.skipIf(SKIP)('creature viewer in Chromium', () => {
       await page.evaluate(() => window.__viewer!.finish());
       expect(await text(page, 'replay-status')).toBe('verified');
       expect(await text(page, 'replay-score')).toBe(String(child.result.fitness));
+      // full-precision numbers stay whole, each on one line, however narrow the page
+      for (const width of [1280, 700, 420]) {
+        await page.setViewportSize({ width, height: 800 });
+        const lines = await page.locator('[data-testid="score-table"] code').evaluateAll((codes) => codes.map((c) => c.getClientRects().length));
+        expect(lines, `${width} px`).toEqual(lines.map(() => 1));
+      }
+      await page.setViewportSize({ width: 1280, height: 800 });
       // ⟲ restart after the end plays it again from the start
       await page.getByTestId('restart').click();
       expect(await page.evaluate(() => ({ playing: window.__viewer!.playing, runs: window.__viewer!.runs }))).toEqual({ playing: true, runs: 2 });
@@ -290,6 +300,7 @@ describe.skipIf(SKIP)('creature viewer in Chromium', () => {
       [`${statics.url}${STATIC_PREFIX}viewer.html#${encodeLinkFragment({ genome: child.genome, evaluation: { ...child.params, sim: { ...child.params.sim, dt: 1e-6 } } })}`, /^bad link: the link's creature cannot be replayed here: its time step dt 0\.000001 s is below 0\.0001 s/],
       [`${statics.url}${STATIC_PREFIX}viewer.html#${encodeLinkFragment({ genome: child.genome, evaluation: { ...child.params, generation: 100000, fitness: { ...child.params.fitness, perGenerationSeconds: 60 } } })}`, /^bad link: the link's creature cannot be replayed here: it asks for a replay of [\d,]+ steps .*at most 1,000,000 steps$/],
       [`${server.url}/c/${runId}/999`, /^no creature 999$/],
+      [`${server.url}/c/abc/def`, /^not a creature address: \/c\/abc\/def/],
       [`${server.url}/viewer.html?run=${runId}&creature=999`, /^no creature 999$/],
       [`${server.url}/c/${runId + 1}/${parent.id}`, new RegExp(`^no creature ${parent.id} in run ${runId + 1}`)],
     ];

@@ -23,6 +23,13 @@ const selectedFromUrl = (): number | null => {
   const v = new URLSearchParams(location.search).get('run');
   return v !== null && /^\d{1,15}$/.test(v) ? Number(v) : null;
 };
+/** A ?run= that names no run at all (?run=abc): said so, rather than quietly showing another run. */
+const badRunParam = (): string | null => {
+  const v = new URLSearchParams(location.search).get('run');
+  return v !== null && !/^\d{1,15}$/.test(v) ? v : null;
+};
+const showBadRunParam = (v: string) =>
+  fill(mainEl, h('p', { class: 'note', 'data-testid': 'run-param-error' }, `“?run=${v.slice(0, 40)}” is not a run: runs are numbered (e.g. ?run=3). Choose one from the list.`));
 
 function showBanner(message: string | null): void {
   bannerEl.hidden = message === null;
@@ -38,7 +45,7 @@ async function refreshRuns(): Promise<void> {
     return;
   }
   renderRunsList(runsEl, runs, current?.id ?? null, (id) => open(id, true));
-  if (!current && runs.length > 0 && selectedFromUrl() === null) open(runs[0].id, false);
+  if (!current && runs.length > 0 && selectedFromUrl() === null && badRunParam() === null) open(runs[0].id, false);
 }
 
 function open(id: number, push: boolean): void {
@@ -64,6 +71,11 @@ function open(id: number, push: boolean): void {
 window.addEventListener('popstate', () => {
   const id = selectedFromUrl();
   if (id !== null) open(id, false);
+  else if (badRunParam() !== null) {
+    current?.view.dispose();
+    current = null;
+    showBadRunParam(badRunParam()!);
+  }
 });
 
 fill(
@@ -75,6 +87,7 @@ fill(
 );
 const initial = selectedFromUrl();
 if (initial !== null) open(initial, false);
+else if (badRunParam() !== null) showBadRunParam(badRunParam()!);
 else fill(mainEl, h('p', { class: 'muted' }, 'Choose a run, or start one.'));
 void refreshRuns();
 setInterval(() => void refreshRuns(), 5000);

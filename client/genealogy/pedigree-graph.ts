@@ -31,6 +31,9 @@ export const MAX_GRAPH_NODES = 4000;
 const ROW = 28;
 const PAD = { top: 40, bottom: 24, left: 52, right: 64 };
 
+/** Operators that take two parents: when both are the same creature (it was drawn twice) the child has one edge, of share 1. */
+const TWO_PARENT_OPERATORS = new Set(['crossover', 'picking', 'grafting']);
+
 export const nodeRadius = (contribution: number) => 3 + 11 * Math.sqrt(Math.max(0, Math.min(1, contribution)));
 
 export function scoreColour(domain: [number, number]): (v: number) => string {
@@ -58,6 +61,8 @@ export function renderPedigreeGraph(host: HTMLElement, graph: PedigreeGraphDto, 
   const parentsOf = d3.group(edges, (e) => e.child);
   const childrenOf = d3.group(edges, (e) => e.parent);
   const colour = scoreColour(d3.extent(nodes, (n) => n.fitness) as [number, number]);
+  // A crossover (or picking, grafting) of a creature with itself: drawn as the two-parent line it is, not as a copy's
+  const selfed = (child: number) => TWO_PARENT_OPERATORS.has(byId.get(child)?.operator ?? '') && (parentsOf.get(child)?.length ?? 0) === 1;
 
   const svg = d3
     .select(host)
@@ -95,7 +100,7 @@ export function renderPedigreeGraph(host: HTMLElement, graph: PedigreeGraphDto, 
     .selectAll<SVGPathElement, GraphEdgeDto>('path')
     .data(edges.filter((e) => pos.has(e.parent) && pos.has(e.child)))
     .join('path')
-    .attr('class', (e) => `edge ${e.share === 1 ? 'single' : 'pair'}`)
+    .attr('class', (e) => `edge ${e.share === 1 && !selfed(e.child) ? 'single' : 'pair'}${selfed(e.child) ? ' selfed' : ''}`)
     .attr('d', edgePath);
 
   const showLabels = nodes.length <= 160;
@@ -156,7 +161,8 @@ export function renderPedigreeGraph(host: HTMLElement, graph: PedigreeGraphDto, 
       ];
       const s = o.measure === 'pedigree' && back > 0 ? slots(c, back) : null;
       if (s) rows.push({ label: 'fills', value: s });
-      if (parents.length) rows.push({ label: parents.length > 1 ? 'parents' : 'parent', value: parents.join(', ') });
+      if (selfed(n.id)) rows.push({ label: 'parents', value: `${parents[0]} twice (with itself)` });
+      else if (parents.length) rows.push({ label: parents.length > 1 ? 'parents' : 'parent', value: parents.join(', ') });
       o.tooltip.show(event, `creature #${n.id} · generation ${n.generation}`, rows, 'click to open in the viewer');
     })
     .on('pointermove', (event: PointerEvent) => o.tooltip.move(event))
