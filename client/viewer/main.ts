@@ -11,6 +11,7 @@ import './viewer.css';
 import { loadBrowserEngine } from '../common/engine.ts';
 import { InvalidBodyError, type EvaluationResult } from '../../shared/simulate.ts';
 import { CreatureScene } from './scene.ts';
+import { FlatScene, type Stage, webglAvailable } from './flat-scene.ts';
 import { Hud } from './hud.ts';
 import { GaitPanel } from './gait-panel.ts';
 import { Controls } from './controls.ts';
@@ -28,6 +29,8 @@ export interface ViewerHook {
   /** performance.now() when the first frame was drawn. */
   firstFrameMs: number | null;
   readonly frames: number;
+  /** What draws the creature: 'webgl' (three.js), or '2d' where WebGL is missing. */
+  readonly renderer: 'webgl' | '2d';
   readonly playing: boolean;
   readonly speed: Speed;
   readonly step: number;
@@ -92,6 +95,34 @@ function expectedScore(src: CreatureSource) {
   return src.linkScore === undefined ? null : { fitness: src.linkScore };
 }
 
+/**
+ * The three.js scene, or where WebGL is missing (or fails) a flat 2D picture on a fresh canvas: the
+ * replay, its check, the gait panel and the controls need no WebGL, so they work the same either way.
+ */
+function makeStage(replay: Replay): Stage {
+  const canvas = $<HTMLCanvasElement>('viewer-canvas');
+  let why = 'this browser gives the page no WebGL';
+  if (webglAvailable()) {
+    try {
+      return new CreatureScene(canvas, replay.sim.body);
+    } catch (e) {
+      why = `WebGL failed (${(e as Error).message})`;
+    }
+  }
+  // a canvas that tried WebGL cannot give a 2D context: start from a fresh one
+  const flat = document.createElement('canvas');
+  flat.dataset.testid = 'viewer-canvas';
+  flat.dataset.renderer = '2d';
+  flat.setAttribute('aria-label', 'the creature, drawn flat');
+  canvas.replaceWith(flat);
+  const note = document.createElement('div');
+  note.className = 'stage-note';
+  note.dataset.testid = 'stage-note';
+  note.textContent = `${why}: a flat picture instead, from one side; the replay and its check are the same`;
+  flat.after(note);
+  return new FlatScene(flat, replay.sim.body);
+}
+
 async function main(): Promise<void> {
   const src = await loadSource(parseRoute(location), document.baseURI);
   $('creature-title').textContent = src.title;
@@ -105,12 +136,7 @@ async function main(): Promise<void> {
     throw new ViewerError(`cannot load the simulation engine: ${(e as Error).message}`);
   }
   const replay = new Replay(engine, src.genome, src.evaluation);
-  let scene: CreatureScene;
-  try {
-    scene = new CreatureScene($<HTMLCanvasElement>('viewer-canvas'), replay.sim.body);
-  } catch (e) {
-    throw new ViewerError(`cannot draw the creature: ${(e as Error).message} (this page needs WebGL)`);
-  }
+  const scene = makeStage(replay);
 
   const hud = new Hud($('hud'));
   const gait = new GaitPanel($('gait-panel'), replay.sim.body.limbs.map((l) => l.type));
@@ -157,6 +183,7 @@ async function main(): Promise<void> {
 
   Object.defineProperties(hook, {
     frames: { get: () => scene.frames },
+    renderer: { get: () => (scene instanceof FlatScene ? '2d' : 'webgl') },
     playing: { get: () => player.playing },
     speed: { get: () => player.speed },
     step: { get: () => replay.step },
