@@ -186,6 +186,26 @@ describe.skipIf(SKIP)('creature viewer in Chromium', () => {
     }
   });
 
+  it('verifies ahead of the picture: paused at the start, the replay still reaches `verified`', async () => {
+    // The check once waited for the playback to reach the end (at 1× on a software renderer, 30 s for a
+    // 12.5 s creature); now a second run steps ahead in the background.
+    const { page } = await open(`${server.url}/c/${runId}/${child.id}`);
+    try {
+      expect(await viewerState(page)).toBe('ready');
+      await page.evaluate(() => window.__viewer!.pause());
+      const at = await page.evaluate(() => ({ step: window.__viewer!.step, finished: window.__viewer!.finished }));
+      expect(at.finished).toBe(false);
+      await untilEnded(page);
+      expect(await text(page, 'replay-status')).toBe('verified');
+      expect(await text(page, 'replay-score')).toBe(String(child.result.fitness));
+      expect(await text(page, 'replay-note')).toBe('identical to the archive, bit for bit');
+      // the picture stayed where it was paused
+      expect(await page.evaluate(() => ({ step: window.__viewer!.step, finished: window.__viewer!.finished }))).toEqual(at);
+    } finally {
+      await page.close();
+    }
+  });
+
   it('scrubbing to a time and playing on gives the uninterrupted score', async () => {
     const { page } = await open(`${server.url}/viewer.html?run=${runId}&creature=${parent.id}`);
     try {

@@ -22,6 +22,7 @@ import { type CreatureSource, ViewerError, loadSource } from './source.ts';
 import { renderInfo, wireShare } from './info.ts';
 import { VerificationPanel } from './verification.ts';
 import type { Verdict } from './verify.ts';
+import { BackgroundCheck } from './checker.ts';
 
 export interface ViewerHook {
   state: 'loading' | 'ready' | 'error';
@@ -37,7 +38,7 @@ export interface ViewerHook {
   readonly totalSteps: number;
   readonly dt: number;
   readonly finished: boolean;
-  /** Verdict of the last replay that ended, 'replaying' before. */
+  /** The verdict (of the check run ahead of the picture, or of a replay that ended), 'replaying' before. */
   readonly status: Verdict | 'replaying';
   /** Simulations built so far (restarts and backward seeks each build one). */
   readonly runs: number;
@@ -143,6 +144,19 @@ async function main(): Promise<void> {
   const verification = new VerificationPanel($('verification'), expectedScore(src), src.archived ? 'archive' : 'link');
   let lastEnded = -1;
   let replayedScore: number | undefined;
+  // The verdict comes from a second run stepped ahead of the picture; the playback's end is checked again.
+  const check = expectedScore(src)
+    ? new BackgroundCheck(
+        engine,
+        src.genome,
+        src.evaluation,
+        (p) => verification.checking(p.done, p.total, p.etaSeconds),
+        (result) => {
+          if (!verification.comparison) verification.ended(result);
+          replayedScore ??= result.fitness;
+        },
+      )
+    : null;
   wireShare($('share'), src, () => src.archived?.fitness ?? src.linkScore ?? replayedScore);
 
   let drawn = '';
@@ -167,6 +181,7 @@ async function main(): Promise<void> {
     if (replay.finished && lastEnded !== replay.runs) {
       lastEnded = replay.runs;
       replayedScore = result.fitness;
+      check?.cancel(); // the playback got there first
       verification.ended(result);
     }
   };

@@ -34,6 +34,13 @@ export class VerificationPanel {
     this.renderTable(null);
   }
 
+  /** While the check runs ahead of the picture: how far it is, and about how long it will take. */
+  checking(done: number, total: number, etaSeconds: number | null): void {
+    if (this.comparison || !this.expected) return;
+    const eta = etaSeconds === null ? '' : `, about ${etaSeconds < 1 ? 'a second' : `${Math.ceil(etaSeconds)} s`} to go`;
+    this.note.textContent = `checking against the ${this.source} ahead of the picture: ${Math.floor((100 * done) / total)} %${eta}`;
+  }
+
   /** Records the verdict of a replay that has just ended. */
   ended(result: EvaluationResult): Comparison {
     const c = compareScores(this.expected, result);
