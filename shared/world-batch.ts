@@ -46,9 +46,10 @@ export interface BatchJob<T = unknown> {
   readonly tag: T;
 }
 
-/** What a result comes with: how many creatures, at most, shared its world while it ran (1: alone). */
+/** What a result comes with: how many creatures, at most, shared its world while it ran (1: alone), and how many steps that world had taken when it joined. */
 export interface BatchInfo {
   readonly shared: number;
+  readonly joinedAt: number;
 }
 
 export type BatchResultHandler<T> = (tag: T, result: EvaluationResult, info: BatchInfo) => void;
@@ -56,6 +57,7 @@ export type BatchResultHandler<T> = (tag: T, result: EvaluationResult, info: Bat
 interface Occupant<T> {
   readonly sim: Simulation;
   readonly tag: T;
+  readonly joinedAt: number;
   shared: number;
 }
 
@@ -66,6 +68,8 @@ class SharedWorld<T> {
   /** Creatures taken so far. */
   taken = 0;
   active = 0;
+  /** Steps taken so far. */
+  steps = 0;
 
   constructor(
     readonly engine: Engine,
@@ -78,14 +82,15 @@ class SharedWorld<T> {
     this.slots = Array.from({ length: capacity }, () => null);
   }
 
-  get open(): boolean {
-    return this.active < this.capacity && this.taken < this.lifetime;
+  /** It has taken all the creatures it will: it only steps those it has, and is freed when they end. */
+  get retired(): boolean {
+    return this.taken >= this.lifetime;
   }
 
   /** Builds the creature into a free slot; a creature that cannot be simulated comes back as its result at once. */
   add(job: BatchJob<T>): EvaluationResult | null {
     const slot = this.slots.indexOf(null);
-    if (slot < 0 || !this.open) throw new Error('the world is full');
+    if (slot < 0 || this.retired) throw new Error('the world takes no more creatures');
     this.taken++;
     let sim: Simulation;
     try {
@@ -93,7 +98,7 @@ class SharedWorld<T> {
     } catch (e) {
       return unsimulatedResult(job.params, e);
     }
-    this.slots[slot] = { sim, tag: job.tag, shared: 0 };
+    this.slots[slot] = { sim, tag: job.tag, joinedAt: this.steps, shared: 0 };
     this.active++;
     for (const o of this.slots) if (o) o.shared = Math.max(o.shared, this.active);
     return null;
@@ -114,10 +119,11 @@ class SharedWorld<T> {
       o.sim.dispose();
       slots[s] = null;
       this.active--;
-      onResult(o.tag, result, { shared: o.shared });
+      onResult(o.tag, result, { shared: o.shared, joinedAt: o.joinedAt });
     }
     if (!stepping) return;
     this.world.step();
+    this.steps++;
     for (let s = 0; s < slots.length; s++) slots[s]?.sim.afterPhysics();
   }
 
@@ -134,9 +140,16 @@ export interface WorldBatcherOptions {
   creaturesPerWorld?: number;
 }
 
+/** Creatures at once in all of a batcher's worlds (the kernel has 64 controller contexts). */
+const MAX_ACTIVE = 2 * MAX_CREATURES_PER_WORLD;
+
 /**
- * Evaluates the jobs it is given, perWorld at a time in each world, refilling
- * a world's slots as its creatures end. add() queues; run() steps.
+ * Evaluates the jobs it is given, perWorld at a time in a world of their
+ * parameters, a slot taking the next waiting job as its creature ends; a job
+ * waits while perWorld of its parameters run. A world that has taken
+ * creaturesPerWorld creatures retires: it steps those it has until they end,
+ * while a new world takes the next jobs as they leave. add() queues; run()
+ * steps.
  */
 export class WorldBatcher<T> {
   readonly perWorld: number;
@@ -144,11 +157,15 @@ export class WorldBatcher<T> {
   private readonly waiting: { engine: Engine; job: BatchJob<T>; key: string; alone: boolean }[] = [];
   private readonly worlds: SharedWorld<T>[] = [];
   private soloWorlds = 0;
+  /** A job came or a creature ended since the last place(). */
+  private changed = false;
+  private readonly onResult: BatchResultHandler<T>;
 
-  constructor(
-    private readonly onResult: BatchResultHandler<T>,
-    opts: WorldBatcherOptions,
-  ) {
+  constructor(onResult: BatchResultHandler<T>, opts: WorldBatcherOptions) {
+    this.onResult = (tag, result, info) => {
+      this.changed = true;
+      onResult(tag, result, info);
+    };
     if (!Number.isInteger(opts.perWorld) || opts.perWorld < 1 || opts.perWorld > MAX_CREATURES_PER_WORLD) {
       throw new Error(`perWorld must be an integer from 1 to ${MAX_CREATURES_PER_WORLD}, got ${opts.perWorld}`);
     }
@@ -161,11 +178,16 @@ export class WorldBatcher<T> {
     // a world of its own gets a key of its own
     const key = alone ? `alone:${this.soloWorlds++}` : `${engine.build}:${worldKey(job.params)}`;
     this.waiting.push({ engine, job, key, alone });
+    this.changed = true;
   }
 
   /** Creatures queued or in a world. */
   get pending(): number {
-    return this.waiting.length + this.worlds.reduce((n, w) => n + w.active, 0);
+    return this.waiting.length + this.active;
+  }
+
+  private get active(): number {
+    return this.worlds.reduce((n, w) => n + w.active, 0);
   }
 
   /**
@@ -175,12 +197,12 @@ export class WorldBatcher<T> {
   run(budgetMs = Infinity): boolean {
     const start = budgetMs === Infinity ? 0 : performance.now();
     for (;;) {
-      this.place();
+      if (this.changed) this.place();
       if (!this.worlds.length) return false;
       for (const w of this.worlds) w.step(this.onResult);
       for (let i = this.worlds.length - 1; i >= 0; i--) {
         const w = this.worlds[i];
-        if (w.active === 0 && (!w.open || !this.waiting.some((x) => x.key === w.key))) {
+        if (w.active === 0 && (w.retired || !this.waiting.some((x) => x.key === w.key))) {
           w.free();
           this.worlds.splice(i, 1);
         }
@@ -189,18 +211,32 @@ export class WorldBatcher<T> {
     }
   }
 
-  /** Puts waiting jobs into open worlds of their key, opening new worlds as needed. */
+  /** Puts waiting jobs, in order, into free slots of their key's world (a new one when there is none, or it retired). */
   private place(): void {
-    for (let i = 0; i < this.waiting.length; ) {
+    this.changed = false;
+    let active = this.active;
+    for (let i = 0; i < this.waiting.length && active < MAX_ACTIVE; ) {
       const x = this.waiting[i];
-      let w = this.worlds.find((v) => v.key === x.key && v.open);
+      // perWorld creatures at once per key, a retired world's included: fewer live creatures step faster than many
+      let running = 0;
+      let w: SharedWorld<T> | undefined;
+      for (const v of this.worlds) {
+        if (v.key !== x.key) continue;
+        running += v.active;
+        if (!v.retired) w = v;
+      }
+      if (running >= (x.alone ? 1 : this.perWorld)) {
+        i++; // waits for a slot
+        continue;
+      }
       if (!w) {
         w = new SharedWorld<T>(x.engine, x.key, x.job.params, x.alone ? 1 : this.perWorld, x.alone ? 1 : this.creaturesPerWorld);
         this.worlds.push(w);
       }
       this.waiting.splice(i, 1);
       const unsimulated = w.add(x.job);
-      if (unsimulated) this.onResult(x.job.tag, unsimulated, { shared: 0 });
+      if (unsimulated) this.onResult(x.job.tag, unsimulated, { shared: 0, joinedAt: w.steps });
+      else active++;
     }
   }
 
@@ -217,12 +253,12 @@ export function evaluateBatched(
   engine: Engine,
   jobs: readonly Omit<BatchJob, 'tag'>[],
   opts: WorldBatcherOptions,
-): { results: EvaluationResult[]; shared: number[] } {
+): { results: EvaluationResult[]; info: BatchInfo[] } {
   const results: EvaluationResult[] = new Array(jobs.length);
-  const shared: number[] = new Array(jobs.length).fill(0);
-  const batcher = new WorldBatcher<number>((i, r, info) => {
+  const info: BatchInfo[] = new Array(jobs.length);
+  const batcher = new WorldBatcher<number>((i, r, x) => {
     results[i] = r;
-    shared[i] = info.shared;
+    info[i] = x;
   }, opts);
   try {
     for (const [i, j] of jobs.entries()) batcher.add(engine, { ...j, tag: i });
@@ -230,5 +266,5 @@ export function evaluateBatched(
   } finally {
     batcher.dispose();
   }
-  return { results, shared };
+  return { results, info };
 }

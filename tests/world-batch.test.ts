@@ -38,7 +38,10 @@ function compare(jobs: readonly Job[], perWorld: number, creaturesPerWorld?: num
   const alone = jobs.map((j) => evaluate(e, j.genome, j.params, j.options));
   const batched = evaluateBatched(e, jobs, { perWorld, creaturesPerWorld });
   const differing = jobs.map((_, i) => i).filter((i) => toExactJson(batched.results[i]) !== toExactJson(alone[i]));
-  return { alone, batched: batched.results, shared: batched.shared, differing };
+  const shared = batched.info.map((x) => x.shared);
+  /** Creatures that joined a world that had already stepped: a slot refilled as another ended. */
+  const refills = batched.info.filter((x) => x.joinedAt > 0).length;
+  return { alone, batched: batched.results, shared, refills, differing };
 }
 
 const count = (rs: readonly EvaluationResult[], f: (r: EvaluationResult) => boolean) => rs.filter(f).length;
@@ -76,8 +79,9 @@ describe('several creatures per world', () => {
 
   it('50 creatures of the metric world, 15 per world with slots refilled: every result the same bits as alone, flagged and cut short ones too', () => {
     const jobs = metricJobs();
-    const { alone, shared, differing } = compare(jobs, MAX_CREATURES_PER_WORLD);
+    const { alone, shared, refills, differing } = compare(jobs, MAX_CREATURES_PER_WORLD);
     expect(differing).toEqual([]);
+    expect(refills).toBeGreaterThanOrEqual(30);
     // what the comparison covered
     expect(jobs.length).toBe(50);
     expect(count(alone, (r) => r.flags.includes('invalid-body'))).toBe(2);
@@ -91,9 +95,10 @@ describe('several creatures per world', () => {
 
   it('the same creatures 4 per world, each world freed after 6: the same bits again', () => {
     const jobs = metricJobs().slice(0, 24);
-    const { differing, shared } = compare(jobs, 4, 6);
+    const { differing, shared, refills } = compare(jobs, 4, 6);
     expect(differing).toEqual([]);
     expect(Math.max(...shared)).toBe(4);
+    expect(refills).toBeGreaterThan(4);
   });
 
   it("12 creatures of the authors' world (1 ms steps), 6 per world: the same bits as alone", () => {
@@ -102,8 +107,9 @@ describe('several creatures per world', () => {
       params: worldEvaluationParams('authors', { generation: i % 3, fitness: { baseSeconds: 0.6, perGenerationSeconds: 0.2 } }),
       options: i % 4 === 3 ? { earlyStopBelowSeconds: 0.2, earlyStopMinScore: Infinity } : undefined,
     }));
-    const { alone, differing, shared } = compare(jobs, 6);
+    const { alone, differing, shared, refills } = compare(jobs, 6);
     expect(differing).toEqual([]);
+    expect(refills).toBeGreaterThanOrEqual(6);
     expect(count(alone, (r) => r.steps > 500)).toBeGreaterThan(6);
     expect(Math.max(...shared)).toBe(6);
   });
