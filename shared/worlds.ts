@@ -14,6 +14,8 @@ import { type EvaluationParams, type FitnessParams, type SimParams, evaluationPa
 import { type GenomePriors, DEFAULT_PRIORS } from './random-genome.ts';
 
 export const WORLD_NAMES = ['metric', 'authors'] as const;
+/** The authors' own step [code]: what the ODE oracle always uses. */
+export const AUTHORS_DT = 1 / 1000;
 export type WorldName = (typeof WORLD_NAMES)[number];
 
 export interface World {
@@ -38,7 +40,10 @@ export const WORLDS: Readonly<Record<WorldName, World>> = Object.freeze({
     description: "the authors' world: metre-sized light boxes, soft motors with F_max 1000 (MODEL.md §1b)",
     priors: AUTHORS_PRIORS,
     sim: {
-      dt: 1 / 1000, // [code]
+      // [choice] the authors stepped 1 ms (ODE's dWorldStep); 4 ms keeps 500 random creatures'
+      // statistics within the tolerances of the 1 ms world (docs/PERFORMANCE.md, the dt study)
+      // at a quarter of the cost. The ODE oracle always steps 1 ms (AUTHORS_DT).
+      dt: 1 / 250,
       massLaw: 'authors', // [code] (l + w + h) / 3 kg
       maxMotorForce: 1000, // [code] MAXFORCE × 10 on every actuation step
       // [code, via CFM 0.01] ODE's soft velocity motor acts as a damper of gain 1/CFM
