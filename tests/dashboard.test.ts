@@ -10,7 +10,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createServer, type UprightServer } from '../server/app.ts';
 import { builtClient } from './helpers/client-build.ts';
 import { InlineEvaluator } from '../server/evaluator.ts';
-import { chromiumAvailable, collectPageErrors, launchChromium } from './helpers/browser.ts';
+import { chromiumAvailable, collectPageErrors, drawnPictures, launchChromium } from './helpers/browser.ts';
 import { call, tempDir, waitFor } from './helpers/server.ts';
 import { GAIT_CLASSES } from '../shared/gait.ts';
 
@@ -141,6 +141,14 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
     const top = page.locator('[data-testid="top-creatures"] [data-testid="gait-cell"]');
     await top.last().scrollIntoViewIfNeeded();
     await expect.poll(async () => (await top.evaluateAll((tds) => tds.map((td) => td.getAttribute('data-gait')))).every((g) => GAIT_CLASSES.includes(g as never)), { timeout: 60_000 }).toBe(true);
+    // each best creature has a picture, drawn here in the browser from its replay, which plays on hover
+    await page.locator('[data-testid="best-creatures"]').scrollIntoViewIfNeeded();
+    const pictures = await drawnPictures(page, 'best-creatures');
+    expect(pictures.map((p) => p.creature)).toEqual([...gens].reverse().map((g) => g.bestCreatureId));
+    for (const p of pictures) expect(p.coloured, `creature ${p.creature}: its head and limbs`).toBeGreaterThan(30);
+    const picture = page.locator('[data-testid="best-creatures"] [data-testid="creature-picture"]').first();
+    await picture.hover();
+    await expect.poll(() => picture.getAttribute('data-frame')).not.toBeNull();
     page.on('response', (r) => {
       if (r.url().includes('/gait')) errors.push(`asked again: ${r.url()}`); // known classes are not asked for again
     });

@@ -18,7 +18,7 @@ import { evolve } from '../server/evolve.ts';
 import { buildGallery } from '../server/gallery.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
 import { presetParams } from '../shared/evolution.ts';
-import { chromiumAvailable, collectPageErrors } from './helpers/browser.ts';
+import { chromiumAvailable, collectPageErrors, drawnPictures } from './helpers/browser.ts';
 import { call } from './helpers/server.ts';
 import { launchWebGLChromium, viewerState } from './helpers/viewer-browser.ts';
 
@@ -80,6 +80,8 @@ describe.skipIf(SKIP)('the gallery in the dashboard', () => {
     const links = page.locator('[data-testid="best-creatures"] [data-testid="best-creature-link"]');
     await expect.poll(() => links.count()).toBe(3);
     expect(await page.locator('[data-testid="top-creatures"] tbody tr').count()).toBeGreaterThanOrEqual(3);
+    // the featured creatures at a glance: a picture of each, drawn here from its replay
+    for (const p of await drawnPictures(page, 'best-creatures')) expect(p.coloured, `creature ${p.creature}`).toBeGreaterThan(30);
 
     const stats = (await call(server.url, 'GET', `/api/runs/${first.id}/generations`)).body as { generation: number; bestCreatureId: number }[];
     const best = stats.at(-1)!.bestCreatureId;

@@ -90,6 +90,8 @@ export interface SketchFrame {
   readonly shade?: readonly number[];
   /** Per limb, 1 when it touches the ground: marked under it. */
   readonly touching?: ArrayLike<number>;
+  /** Another pose of the same creature (e.g. its start), drawn faintly beneath this one. */
+  readonly ghost?: ArrayLike<number>;
 }
 
 /**
@@ -128,7 +130,25 @@ export function drawSketch(ctx: CanvasRenderingContext2D, width: number, height:
   }
   ctx.stroke();
 
-  // shadows straight down, then the boxes far to near
+  if (f.ghost) {
+    ctx.save();
+    ctx.globalAlpha = 0.3;
+    drawBoxes(ctx, X, Y, limbs, f.ghost, {}, false);
+    ctx.restore();
+  }
+  drawBoxes(ctx, X, Y, limbs, state, f, true);
+}
+
+/** The boxes far to near (with their shadows straight down first, when `shadows`). */
+function drawBoxes(
+  ctx: CanvasRenderingContext2D,
+  X: (u: number) => number,
+  Y: (v: number) => number,
+  limbs: readonly SketchLimb[],
+  state: ArrayLike<number>,
+  f: Pick<SketchFrame, 'shade' | 'touching'> & { scale?: number },
+  shadows: boolean,
+): void {
   const boxes = limbs.map((l, i) => {
     const o = i * STATE_STRIDE;
     const q = [state[o + 3], state[o + 4], state[o + 5], state[o + 6]] as const;
@@ -142,7 +162,7 @@ export function drawSketch(ctx: CanvasRenderingContext2D, width: number, height:
     return { i, l, p, axes, corner, depth: project(p).depth };
   });
   ctx.fillStyle = 'rgba(60, 60, 60, 0.18)';
-  for (const b of boxes) {
+  for (const b of shadows ? boxes : []) {
     const pts = [-1, 1].flatMap((sx) => [-1, 1].flatMap((sy) => [-1, 1].map((sz) => b.corner(sx, sy, sz)))).map((q) => project([q[0], 0, q[2]]));
     const hull = convexHull(pts.map((q) => [X(q.u), Y(q.v)] as [number, number]));
     ctx.beginPath();
@@ -184,7 +204,7 @@ export function drawSketch(ctx: CanvasRenderingContext2D, width: number, height:
       const g = project([b.p[0], 0, b.p[2]]);
       ctx.fillStyle = 'rgba(255, 59, 31, 0.75)';
       ctx.beginPath();
-      ctx.arc(X(g.u), Y(g.v), Math.max(2, 0.03 * f.scale), 0, 2 * Math.PI);
+      ctx.arc(X(g.u), Y(g.v), Math.max(2, 0.03 * (f.scale ?? 0)), 0, 2 * Math.PI);
       ctx.fill();
     }
   }

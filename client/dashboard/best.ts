@@ -8,7 +8,10 @@ import type { CreatureSummaryDto, GenerationStatsDto } from '../../shared/api.ts
 import { genealogyHref, genomeHref, viewerHref } from './api.ts';
 import { fill, h } from './dom.ts';
 import { GAIT_HEADER_TITLE, gaitCell } from './gait.ts';
+import { pictureCell } from './picture.ts';
 import { score } from './format.ts';
+
+const PICTURE_HEADER_TITLE = 'drawn here from its replay: the last pose over the first (faint), the head\'s path in magenta; hover to play it';
 
 const links = (runId: number, creatureId: number, generation: number, kind: 'best' | 'top') =>
   h(
@@ -33,7 +36,7 @@ export function renderBestByGeneration(el: HTMLElement, runId: number, stats: re
     h(
       'table',
       { class: 'table', 'data-testid': 'best-creatures' },
-      h('thead', {}, h('tr', {}, h('th', { class: 'num' }, 'generation'), h('th', { class: 'num' }, 'best'), h('th', { class: 'num' }, 'mean ± sd'), screening && h('th', { class: 'num' }, 'screening'), h('th', { title: GAIT_HEADER_TITLE }, 'gait'), h('th', {}, 'best creature'))),
+      h('thead', {}, h('tr', {}, h('th', { class: 'num' }, 'generation'), h('th', { class: 'num' }, 'best'), h('th', { class: 'num' }, 'mean ± sd'), screening && h('th', { class: 'num' }, 'screening'), h('th', { title: GAIT_HEADER_TITLE }, 'gait'), h('th', { title: PICTURE_HEADER_TITLE }, 'picture'), h('th', {}, 'best creature'))),
       h(
         'tbody',
         {},
@@ -46,6 +49,7 @@ export function renderBestByGeneration(el: HTMLElement, runId: number, stats: re
             h('td', { class: 'num' }, `${score(s.mean)} ± ${score(s.sd)}`),
             screening && h('td', { class: 'num muted' }, s.screeningTries === null ? '' : `${s.screeningTries} tries, mean ${score(s.screeningMean)}`),
             gaitCell(s.bestCreatureId!),
+            pictureCell(s.bestCreatureId!),
             h('td', {}, links(runId, s.bestCreatureId!, s.generation, 'best')),
           ),
         ),
@@ -76,6 +80,7 @@ export function renderTop(el: HTMLElement, runId: number, top: readonly Creature
           h('th', { class: 'num' }, 'distance (m)'),
           h('th', { title: GAIT_HEADER_TITLE }, 'gait'),
           h('th', {}, 'flags'),
+          h('th', { title: PICTURE_HEADER_TITLE }, 'picture'),
           h('th', {}, 'creature'),
         ),
       ),
@@ -94,6 +99,7 @@ export function renderTop(el: HTMLElement, runId: number, top: readonly Creature
             h('td', { class: 'num' }, score(c.gait.distance)),
             gaitCell(c.id),
             h('td', { class: 'muted' }, c.flags.join(', ')),
+            pictureCell(c.id),
             h('td', {}, links(runId, c.id, c.generation, 'top')),
           ),
         ),

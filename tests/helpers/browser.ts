@@ -117,3 +117,31 @@ export function collectPageErrors(page: Page): string[] {
   page.on('requestfailed', (r) => errors.push(`request failed: ${r.url()} ${r.failure()?.errorText ?? ''}`));
   return errors;
 }
+
+/**
+ * The creature pictures of a table (client/dashboard/picture.ts) once all are drawn: for each, its
+ * creature id and how many of its pixels are in the head's magenta or the limbs' green.
+ */
+export async function drawnPictures(page: Page, table: string, timeout = 60_000): Promise<{ creature: number; coloured: number; total: number }[]> {
+  const pictures = page.locator(`[data-testid="${table}"] [data-testid="creature-picture"]`);
+  await page.waitForFunction(
+    (t) => {
+      const cs = Array.from(document.querySelectorAll(`[data-testid="${t}"] [data-testid="creature-picture"]`));
+      return cs.length > 0 && cs.every((c) => c.getAttribute('data-state') === 'drawn');
+    },
+    table,
+    { timeout, polling: 100 },
+  );
+  return pictures.evaluateAll((cs) =>
+    cs.map((c) => {
+      const canvas = c as HTMLCanvasElement;
+      const d = canvas.getContext('2d')!.getImageData(0, 0, canvas.width, canvas.height).data;
+      let coloured = 0;
+      for (let i = 0; i < d.length; i += 4) {
+        const [r, g, b] = [d[i], d[i + 1], d[i + 2]];
+        if ((r > g + 50 && b > g + 50) || (g > r + 40 && g > b + 40)) coloured++;
+      }
+      return { creature: Number(canvas.dataset.creature), coloured, total: d.length / 4 };
+    }),
+  );
+}
