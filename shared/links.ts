@@ -49,9 +49,9 @@ export type LinkPayload = { genome: Genome; evaluation: EvaluationParams; title?
  * What a link may ask a viewer to replay. A link comes from anyone, and its
  * evaluation parameters set the replay's cost: the steps (seconds / dt) are
  * simulated and recorded in the tab (about 30 bytes a step), so an absurd dt or
- * generation would hang or crash it. The longest preset run (paper-a in the
- * authors' world: 57.5 s at 1 ms) is 57,500 steps; these bounds leave room
- * for much longer runs.
+ * generation would hang or crash it. The longest preset evaluation (paper-a's
+ * generation 100: 57.5 s) is 57,500 steps even at 1 ms; these bounds leave
+ * room for much longer runs.
  */
 export const LINK_MIN_DT = 1e-4;
 export const LINK_MAX_STEPS = 1_000_000;

@@ -37,10 +37,11 @@ describe('self-contained links', () => {
     [link({ dt: 1e-4 }, { baseSeconds: 100.01 }, 0), /at most 1,000,000 steps/],
   );
 
-  it('accept every replay up to the bounds, the longest preset run among them', () => {
-    const longest = evaluationParamsFor(presetParams('paper-a', {}, 'authors'), 100);
-    expect(Math.round((longest.fitness.baseSeconds + 100 * longest.fitness.perGenerationSeconds) / longest.sim.dt)).toBe(57_500);
-    for (const evaluation of [longest, evaluationParams({ sim: { dt: 1e-4 }, fitness: { baseSeconds: LINK_MAX_STEPS * 1e-4 } })]) {
+  it('accept every replay up to the bounds, the longest preset evaluations among them', () => {
+    const longest = (['metric', 'authors'] as const).map((w) => evaluationParamsFor(presetParams('paper-a', {}, w), 100));
+    // paper-a's generation 100 is 57.5 s: 57,500 steps even at 1 ms, far below the bound
+    for (const e of longest) expect((e.fitness.baseSeconds + 100 * e.fitness.perGenerationSeconds) / 1e-3).toBeLessThan(LINK_MAX_STEPS / 10);
+    for (const evaluation of [...longest, evaluationParams({ sim: { dt: 1e-4 }, fitness: { baseSeconds: LINK_MAX_STEPS * 1e-4 } })]) {
       const p = { genome: quadruped(), evaluation };
       expect(decodeLinkFragment(encodeLinkFragment(p))).toEqual(p);
     }
