@@ -11,7 +11,7 @@ import { randomGenome } from '../shared/random-genome.ts';
 import { Rng } from '../shared/rng.ts';
 import { evaluate } from '../shared/simulate.ts';
 import { DEFAULT_SIM_PARAMS, RAPIER_BUILDS, type RapierBuild } from '../shared/params.ts';
-import { AUTHORS_DT, type WorldName, parseWorldName, worldEvaluationParams, worldPriors } from '../shared/worlds.ts';
+import { type WorldName, oracleParams, parseWorldName, worldEvaluationParams, worldPriors } from '../shared/worlds.ts';
 import { loadNodeEngine, loadNodeKernel } from './node-engine.ts';
 import { Archive } from './archive.ts';
 import { WorkerPool } from './pool.ts';
@@ -321,7 +321,7 @@ async function cmdStats(args: string[]): Promise<void> {
     if (why) throw new UsageError(`--engine ode: the ODE oracle cannot be built here: ${why}`);
     const genomes = randomCreatures(params, seed, count, kernel);
     // the oracle is the authors' world as they ran it: 1 ms steps, whatever dt Rapier uses
-    const odeParams = evaluationParamsFor({ ...params, sim: { ...params.sim, dt: AUTHORS_DT } }, generation);
+    const odeParams = oracleParams(evaluationParamsFor(params, generation));
     stats = statsOf(await oracleEvaluate(genomes, odeParams, { kernel, concurrency: workers }));
   } else {
     const pool = await WorkerPool.create(workers === undefined ? {} : { workers });

@@ -16,6 +16,16 @@ import { type GenomePriors, DEFAULT_PRIORS } from './random-genome.ts';
 export const WORLD_NAMES = ['metric', 'authors'] as const;
 /** The authors' own step [code]: what the ODE oracle always uses. */
 export const AUTHORS_DT = 1 / 1000;
+/** ODE's contact mu in the authors' code: a force limit of 1 N a contact point (mode 0) [code]. */
+export const AUTHORS_MU = 1;
+
+/**
+ * The parameters the ODE oracle runs a creature with: the authors' world as they ran it, 1 ms
+ * steps and mu 1 (a force limit there), whatever step and friction Rapier's calibrated world uses.
+ */
+export function oracleParams(p: EvaluationParams): EvaluationParams {
+  return { ...p, sim: { ...p.sim, dt: AUTHORS_DT, friction: AUTHORS_MU } };
+}
 export type WorldName = (typeof WORLD_NAMES)[number];
 
 export interface World {
@@ -40,10 +50,10 @@ export const WORLDS: Readonly<Record<WorldName, World>> = Object.freeze({
     description: "the authors' world: metre-sized light boxes, soft motors with F_max 1000 (MODEL.md §1b)",
     priors: AUTHORS_PRIORS,
     sim: {
-      // [choice] the authors stepped 1 ms (ODE's dWorldStep); 4 ms keeps 500 random creatures'
-      // statistics within the tolerances of the 1 ms world (docs/PERFORMANCE.md, the dt study)
-      // at a quarter of the cost. The ODE oracle always steps 1 ms (AUTHORS_DT).
-      dt: 1 / 250,
+      // [code] the authors' 1 ms. 4 ms (--set sim.dt=0.004) keeps 500 random creatures' statistics
+      // within the tolerances of 1 ms at a quarter of the cost, but not every simple scene
+      // (docs/PERFORMANCE.md, the dt study)
+      dt: AUTHORS_DT,
       massLaw: 'authors', // [code] (l + w + h) / 3 kg
       maxMotorForce: 1000, // [code] MAXFORCE × 10 on every actuation step
       // [code, via CFM 0.01] ODE's soft velocity motor acts as a damper of gain 1/CFM

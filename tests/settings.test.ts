@@ -45,7 +45,7 @@ describe('POST /api/runs overrides', () => {
     expect(p.world).toBe('authors');
     expect(p.minScore).toBe(0.5);
     expect(p.sim.massLaw).toBe('authors');
-    expect(p.sim.dt).toBe(0.004);
+    expect(p.sim.dt).toBe(0.001);
     expect(p.sim.maxMotorForce).toBe(500);
     expect(p.fitness.strictThreshold).toBe(true);
     expect(createRunSchema.safeParse({ preset: 'paper-b', world: 'mars' }).success).toBe(false);

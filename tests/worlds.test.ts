@@ -81,7 +81,7 @@ describe("the authors' world", () => {
     const results = Array.from({ length: 6 }, (_, i) => evaluate(e, randomGenome(Rng.from(12, i), e.kernel, AUTHORS_PRIORS).genome, params));
     for (const r of results) {
       expect(Number.isFinite(r.fitness)).toBe(true);
-      expect(r.steps).toBe(500); // 2 s at 4 ms
+      expect(r.steps).toBe(2000); // 2 s at 1 ms
     }
     expect(results.filter((r) => r.flags.length > 0).length).toBeLessThanOrEqual(1);
   });

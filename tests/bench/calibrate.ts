@@ -20,7 +20,7 @@ import { loadNodeKernel } from '../../server/node-engine.ts';
 import { WorkerPool } from '../../server/pool.ts';
 import { evaluateAllOrdered, randomCreatures, statsOf } from '../../server/stats.ts';
 import { oracleEvaluate } from '../../server/oracle.ts';
-import { AUTHORS_DT } from '../../shared/worlds.ts';
+import { oracleParams } from '../../shared/worlds.ts';
 
 const { values } = parseArgs({
   options: {
@@ -44,7 +44,7 @@ type Row = { fitness: number; flags: readonly string[]; area: number; damage: nu
 let ode: Row[] = existsSync(cachePath) ? (JSON.parse(readFileSync(cachePath, 'utf8')) as Row[]) : [];
 if (ode.length < count) {
   const t0 = Date.now();
-  const odeParams = evaluationParamsFor({ ...base, sim: { ...base.sim, dt: AUTHORS_DT } }, 0);
+  const odeParams = oracleParams(evaluationParamsFor(base, 0));
   const more = await oracleEvaluate(genomes.slice(ode.length), odeParams, { kernel, args: odeArgs });
   ode = ode.concat(more.map((r) => ({ fitness: r.fitness, flags: r.flags, area: r.paper.area, damage: r.paper.damage })));
   mkdirSync(dirname(cachePath), { recursive: true });
