@@ -41,8 +41,6 @@ typedef struct {
   /* state */
   double prev_v[MAX_LIMBS * 3], prev_w[MAX_LIMBS * 3];
   double signals[MAX_SIGNALS], next[MAX_NEURONS];
-  unsigned char dirty[MAX_SIGNALS]; /* signal changed since the last network update */
-  int32_t fresh;                    /* no network update yet: compute every neuron */
   double motor_v[MAX_LIMBS];
   /* I/O */
   double in[MAX_LIMBS * STATE_STRIDE];
@@ -124,8 +122,7 @@ EXPORT int32_t k_configure(int32_t id, int32_t n_limbs, int32_t n_neurons, int32
   c->updates_per_step = updates_per_step;
   c->accel_scale = accel_scale;
   for (int i = 0; i < MAX_LIMBS * 3; i++) c->prev_v[i] = c->prev_w[i] = 0;
-  for (int i = 0; i < MAX_SIGNALS; i++) c->signals[i] = 0, c->dirty[i] = 0;
-  c->fresh = 1;
+  for (int i = 0; i < MAX_SIGNALS; i++) c->signals[i] = 0;
   for (int i = 0; i < MAX_LIMBS; i++) c->motor_v[i] = 0;
   for (int i = 0; i < MAX_LIMBS * 2; i++) c->out[i] = 0;
   return 0;
@@ -169,20 +166,6 @@ static double joint_angle(const Ctx *c, int l) {
   return 2 * atan2(s, w);
 }
 
-/* Bit-for-bit equality (== would take -0 for 0, and never NaN for NaN). */
-static int same_bits(double a, double b) {
-  union { double d; uint64_t u; } x = {a}, y = {b};
-  return x.u == y.u;
-}
-
-/* Sets a signal, marking it dirty if its bits changed. */
-static void put_signal(Ctx *c, int q, double v) {
-  if (!same_bits(c->signals[q], v)) {
-    c->signals[q] = v;
-    c->dirty[q] = 1;
-  }
-}
-
 static double activate(int fn, double x) {
   if (fn == 0) return 1.0 / (1.0 + exp(-x));
   return tanh(x);
@@ -206,49 +189,25 @@ EXPORT int32_t k_step(int32_t id) {
     }
     rotate_inv(q, aw, al);
     rotate_inv(q, bw, bl);
-    int o = l * SENSORS_PER_LIMB;
+    double *o = sig + l * SENSORS_PER_LIMB;
     for (int k = 0; k < 3; k++) {
-      put_signal(c, o + k, tanh(al[k] / c->accel_scale));
-      put_signal(c, o + 3 + k, tanh(bl[k] / c->accel_scale));
+      o[k] = tanh(al[k] / c->accel_scale);
+      o[3 + k] = tanh(bl[k] / c->accel_scale);
     }
     double angle = joint_angle(c, l);
-    put_signal(c, o + 6, c->proprioception ? angle : 0.0);
+    o[6] = c->proprioception ? angle : 0.0;
     c->out[nl + l] = angle;
   }
   double *nout = sig + nl * SENSORS_PER_LIMB;
-  int ns = nl * SENSORS_PER_LIMB;
-  /*
-   * A neuron none of whose inputs changed (bit for bit) since the last update
-   * would compute exactly the output it already has, so it is not computed
-   * again; an update in which no neuron changed is a fixed point, and the
-   * rest of the step's updates would change nothing. Neither changes any
-   * output, only the time: dirty[q] says whether signal q changed since the
-   * last update, and a fresh context computes every neuron once.
-   */
   for (int u = 0; u < c->updates_per_step; u++) {
     for (int n = 0; n < c->n_neurons; n++) {
       int cs = c->conn_start[n], cc = c->conn_count[n];
-      int need = c->fresh;
-      for (int k = cs; k < cs + cc; k++) need |= c->dirty[c->conn_src[k]];
-      if (!need) {
-        c->next[n] = nout[n];
-        continue;
-      }
       double acc = 0;
       for (int k = cs; k < cs + cc; k++) acc += c->conn_w[k] * sig[c->conn_src[k]];
       double state = cc > 0 ? acc / cc : 0.0;
       c->next[n] = c->fn[n] == 2 ? tanh(state) : activate(c->fn[n], state + c->thr[n]);
     }
-    c->fresh = 0;
-    for (int q = 0; q < ns; q++) c->dirty[q] = 0;
-    int changed = 0;
-    for (int n = 0; n < c->n_neurons; n++) {
-      int d = !same_bits(nout[n], c->next[n]);
-      c->dirty[ns + n] = (unsigned char)d;
-      changed |= d;
-      nout[n] = c->next[n];
-    }
-    if (!changed) break;
+    for (int n = 0; n < c->n_neurons; n++) nout[n] = c->next[n];
   }
   for (int l = 0; l < nl; l++) {
     int jn = c->joint_neuron[l];
