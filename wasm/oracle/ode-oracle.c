@@ -111,7 +111,7 @@ typedef struct {
 
 typedef struct {
   /* sim */
-  double dt, gravity, fmax, friction, accel_scale, max_v, max_w, drop;
+  double dt, gravity, fmax, accel_scale, max_v, max_w, drop;
   int updates, proprioception;
   /* fitness */
   double delta, head_factor, scale, max_step_motion, theta, mu;
@@ -132,7 +132,6 @@ static void read_creature(const JVal *root, Creature *c) {
   c->dt = num(sim, "dt", "sim");
   c->gravity = num(sim, "gravity", "sim");
   c->fmax = num(sim, "maxMotorForce", "sim");
-  c->friction = num(sim, "friction", "sim");
   c->accel_scale = num(sim, "accelScale", "sim");
   c->updates = (int)num(sim, "brainUpdatesPerStep", "sim");
   c->proprioception = need(sim, "proprioception", J_BOOL, "sim")->num != 0;
@@ -398,7 +397,7 @@ static void usage(void) {
       "  --cfm X --erp X     world CFM and ERP (default 0.01, 0.015)\n"
       "  --fmax F            motor F_max (default: the phenotype's sim.maxMotorForce)\n"
       "  --motor-cfm X       hinge dParamCFM, the motor's softness (default: the world CFM)\n"
-      "  --mu X              contact mu (default: the phenotype's sim.friction)\n"
+      "  --mu X              contact mu, a force limit per contact point in mode 0 (default 1, the authors')\n"
       "  --fudge X           hinge limit fudge factor (default 0.3)\n"
       "  --friction-pyramid  dContactApprox1: friction bounded by mu times the normal force\n"
       "  --no-guards         no runaway-speed guard (non-finite states still end the run)\n"
@@ -506,7 +505,9 @@ int main(int argc, char **argv) {
   W.contacts = dJointGroupCreate(0);
   W.max_contacts = opt.max_contacts;
   W.pyramid = opt.pyramid;
-  W.mu = opt.mu_override >= 0 ? opt.mu_override : c.friction;
+  /* [code] mu 1, whatever sim.friction says: that is Rapier's Coulomb coefficient, which a calibrated
+     world sets to mimic this force limit (shared/worlds.ts), not ODE's mu */
+  W.mu = opt.mu_override >= 0 ? opt.mu_override : 1;
   dWorldSetGravity(W.world, 0, -c.gravity, 0);
   dWorldSetCFM(W.world, opt.cfm);
   dWorldSetERP(W.world, opt.erp);
