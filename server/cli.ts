@@ -21,7 +21,7 @@ import { progressPrinter } from './progress.ts';
 import { cmdPhenotype } from './phenotype.ts';
 import { alifeCsv } from '../shared/genealogy.ts';
 import type { GalleryRun } from '../shared/gallery.ts';
-import { PRESET_NAMES, PRESETS, type PresetName, applySettings, evaluationParamsFor, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
+import { type EvolutionParams, PRESET_NAMES, PRESETS, type PresetName, applySettings, evaluationParamsFor, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
 
 export const DEFAULT_DB = 'data/upright.db';
 
@@ -100,6 +100,23 @@ function worldOption(value: string | undefined): WorldName {
     return parseWorldName(value);
   } catch (e) {
     throw new UsageError(`--world: ${(e as Error).message}`);
+  }
+}
+
+/** A run's parameters from --preset, --world and --set (and overrides of the command's own). */
+function runParamsOption(
+  values: { preset?: string; world?: string; set?: string[] },
+  overrides: Partial<EvolutionParams> = {},
+): { preset: PresetName; world: WorldName; params: EvolutionParams } {
+  const preset = values.preset as PresetName | undefined;
+  if (!preset || !PRESET_NAMES.includes(preset)) throw new UsageError(`--preset must be one of ${PRESET_NAMES.join(', ')}`);
+  const world = worldOption(values.world);
+  try {
+    return { preset, world, params: applySettings(presetParams(preset, overrides, world), values.set ?? []) };
+  } catch (e) {
+    const issues = (e as { issues?: { path: PropertyKey[]; message: string }[] }).issues;
+    const what = issues ? issues.map((i) => `${i.path.map(String).join('.') || '(parameters)'}: ${i.message}`).join('; ') : (e as Error).message;
+    throw new UsageError(`invalid parameters: ${what}`);
   }
 }
 
@@ -220,21 +237,13 @@ async function cmdEvolve(args: string[]): Promise<void> {
     strict: true,
   });
   const redis = redisOption(values.redis, values.workers);
-  const world = worldOption(values.world);
-  const preset = values.preset as PresetName | undefined;
-  if (!preset || !PRESET_NAMES.includes(preset)) throw new UsageError(`--preset must be one of ${PRESET_NAMES.join(', ')}`);
   const overrides: Record<string, number> = {};
   if (values.population !== undefined) overrides.population = intOption(values.population, 'population', undefined, 2, 100000);
   if (values.generations !== undefined) overrides.generations = intOption(values.generations, 'generations', undefined, 1, 100000);
   if (values.elite !== undefined) overrides.elite = intOption(values.elite, 'elite', undefined, 0, 100000);
   const seed = intOption(values.seed, 'seed', 1, 0, 2 ** 31 - 1);
   const workers = values.workers === undefined ? undefined : intOption(values.workers, 'workers', undefined, 1, 256);
-  let params;
-  try {
-    params = applySettings(presetParams(preset, overrides, world), values.set ?? []);
-  } catch (e) {
-    throw new UsageError(`invalid parameters: ${(e as Error).message}`);
-  }
+  const { preset, world, params } = runParamsOption(values, overrides);
   const archive = openArchive(values.db);
   // The evaluator first: a run is created only once something can evaluate it (an unreachable
   // Redis must not leave a run "running" that a later serve would evolve on its own pool).
@@ -297,21 +306,13 @@ async function cmdStats(args: string[]): Promise<void> {
     },
     strict: true,
   });
-  const preset = values.preset as PresetName | undefined;
-  if (!preset || !PRESET_NAMES.includes(preset)) throw new UsageError(`--preset must be one of ${PRESET_NAMES.join(', ')}`);
   const count = intOption(values.random, 'random', undefined, 1, 1_000_000);
   const seed = intOption(values.seed, 'seed', 1, 0, 2 ** 31 - 1);
   const generation = intOption(values.generation, 'generation', 0, 0, 100000);
   const workers = values.workers === undefined ? undefined : intOption(values.workers, 'workers', undefined, 1, 256);
-  const world = worldOption(values.world);
   const engine = values.engine ?? 'rapier';
   if (engine !== 'rapier' && engine !== 'ode') throw new UsageError(`--engine must be rapier or ode, got "${engine}"`);
-  let params;
-  try {
-    params = applySettings(presetParams(preset, {}, world), values.set ?? []);
-  } catch (e) {
-    throw new UsageError(`invalid parameters: ${(e as Error).message}`);
-  }
+  const { preset, world, params } = runParamsOption(values);
   const kernel = await loadNodeKernel();
   const { randomStats, randomCreatures, statsOf } = await import('./stats.ts');
   let stats;

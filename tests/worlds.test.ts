@@ -135,3 +135,25 @@ describe('stats', () => {
     expect(s.flagged).toBe(1);
   });
 });
+
+describe('upright stats', () => {
+  it('prints the figures as JSON, and rejects bad options with what is wrong', async () => {
+    const { execFileSync, spawnSync } = await import('node:child_process');
+    const bin = new URL('../bin/upright', import.meta.url).pathname;
+    const out = JSON.parse(execFileSync(bin, ['stats', '--preset', 'quick', '--random', '6', '--seed', '3', '--workers', '1', '--json'], { encoding: 'utf8' }));
+    expect(out).toMatchObject({ preset: 'quick', world: 'metric', engine: 'rapier', seed: 3, generation: 0, count: 6 });
+    for (const k of ['mean', 'sd', 'median', 'max', 'flagged']) expect(Number.isFinite(out[k])).toBe(true);
+    expect(Object.keys(out.shareAtLeast).sort()).toEqual(['0.5', '10']);
+    const bad = (args: string[]) => spawnSync(bin, ['stats', ...args], { encoding: 'utf8' });
+    for (const [args, message] of [
+      [['--preset', 'quick'], /--random is required/],
+      [['--preset', 'quick', '--random', '3', '--world', 'mars'], /unknown world "mars"/],
+      [['--preset', 'quick', '--random', '3', '--engine', 'bullet'], /--engine must be rapier or ode/],
+      [['--preset', 'quick', '--random', '3', '--set', 'sim.dt=5'], /sim\.dt: Too big/],
+    ] as const) {
+      const r = bad([...args]);
+      expect(r.status).toBe(2);
+      expect(r.stderr).toMatch(message);
+    }
+  }, 60_000);
+});
