@@ -20,7 +20,7 @@ import { loadNodeEngine } from './node-engine.ts';
  * (docs/PERFORMANCE.md, "Batched evaluation"; at most MAX_CREATURES_PER_WORLD).
  * UPRIGHT_PER_WORLD overrides it (1 turns batching off), e.g. for benchmarks.
  */
-export const DEFAULT_PER_WORLD = 12;
+export const DEFAULT_PER_WORLD = 8;
 
 export function perWorldSetting(env: string | undefined = process.env.UPRIGHT_PER_WORLD): number {
   if (env === undefined || env === '') return DEFAULT_PER_WORLD;

@@ -14,7 +14,7 @@ import { randomGenome } from '../shared/random-genome.ts';
 import { Rng } from '../shared/rng.ts';
 import { type EvaluationResult, evaluate } from '../shared/simulate.ts';
 import { type BatchJob, MAX_CREATURES_PER_WORLD, WorldBatcher, evaluateBatched, slotGroups } from '../shared/world-batch.ts';
-import { worldEvaluationParams, worldPriors } from '../shared/worlds.ts';
+import { AUTHORS_DT, worldEvaluationParams, worldPriors } from '../shared/worlds.ts';
 import { toExactJson } from './helpers/canonical.ts';
 import { engine } from './helpers/engine.ts';
 import { gene, genome } from './helpers/genomes.ts';
@@ -101,16 +101,20 @@ describe('several creatures per world', () => {
     expect(refills).toBeGreaterThan(4);
   });
 
-  it("12 creatures of the authors' world (1 ms steps), 6 per world: the same bits as alone", () => {
+  it.each([
+    ['its own dt', undefined],
+    ["the authors' code's 1 ms", AUTHORS_DT],
+  ])("12 creatures of the authors' world at %s, 6 per world: the same bits as alone", (_, dt) => {
     const jobs: Job[] = Array.from({ length: 12 }, (_, i) => ({
       genome: randomGenome(Rng.from(1414, i), e.kernel, worldPriors('authors')).genome,
-      params: worldEvaluationParams('authors', { generation: i % 3, fitness: { baseSeconds: 0.6, perGenerationSeconds: 0.2 } }),
+      params: worldEvaluationParams('authors', { sim: dt ? { dt } : {}, generation: i % 3, fitness: { baseSeconds: 0.6, perGenerationSeconds: 0.2 } }),
       options: i % 4 === 3 ? { earlyStopBelowSeconds: 0.2, earlyStopMinScore: Infinity } : undefined,
     }));
     const { alone, differing, shared, refills } = compare(jobs, 6);
     expect(differing).toEqual([]);
     expect(refills).toBeGreaterThanOrEqual(6);
-    expect(count(alone, (r) => r.steps > 500)).toBeGreaterThan(6);
+    // most ran their whole schedule
+    expect(count(alone, (r) => r.steps === Math.round(r.schedule.seconds / jobs[0].params.sim.dt))).toBeGreaterThan(6);
     expect(Math.max(...shared)).toBe(6);
   });
 
