@@ -41,6 +41,8 @@ export interface Trace {
   /** Physics steps between samples, and that interval in seconds. */
   sampleSteps: number;
   sampleSeconds: number;
+  /** The head counts only strictly above the threshold (the authors' world), else at or above it. */
+  strictThreshold: boolean;
   samples: TraceSample[];
   /** Over every scored step, not only the samples. */
   summary: {
@@ -102,7 +104,7 @@ export function traceCreature(engine: Engine, genome: Genome, params: Evaluation
     } while (sim.step());
     if (lastStep && lastSampled !== sim.stepIndex) sample(lastStep); // always end on the last step
     const g = gait.summary();
-    return { z0: gait.headStart, sampleSteps: every, sampleSeconds: every * dt, samples, summary: { airborne: g.airborne, torsoFlips: g.torsoFlips, gait: g }, result: sim.result() };
+    return { z0: gait.headStart, strictThreshold: params.fitness.strictThreshold === true, sampleSteps: every, sampleSeconds: every * dt, samples, summary: { airborne: g.airborne, torsoFlips: g.torsoFlips, gait: g }, result: sim.result() };
   } finally {
     sim.dispose();
   }
@@ -120,7 +122,7 @@ export function formatTrace(trace: Trace): string {
   const lines = [
     `head above the threshold ${pct(g.headAboveFraction)} of the time; airborne ${pct(airborne)}; torso turned over ${torsoFlips} times; head travelled ${g.distance.toFixed(2)} m`,
     describeGait(trace.summary.gait),
-    `z0 ${trace.z0.toFixed(3)} m; threshold ${(trace.samples[0]?.threshold ?? NaN).toFixed(3)} m; counted while height ≥ the threshold; a sample every ${trace.sampleSteps} steps (${+trace.sampleSeconds.toFixed(6)} s); top: the highest box; ground: boxes on the ground (H head, T torso, L limb)`,
+    `z0 ${trace.z0.toFixed(3)} m; threshold ${(trace.samples[0]?.threshold ?? NaN).toFixed(3)} m; counted while height ${trace.strictThreshold ? '>' : '≥'} the threshold; a sample every ${trace.sampleSteps} steps (${+trace.sampleSeconds.toFixed(6)} s); top: the highest box; ground: boxes on the ground (H head, T torso, L limb)`,
     '     t      x  height      z  h/z0  counted  limbs  body  speed  top  ground',
   ];
   for (const s of trace.samples) {
