@@ -24,22 +24,21 @@ describe('the shipped gallery', () => {
     for (const r of g.runs) expect(r.creatures.some((c) => c.featured !== null)).toBe(true);
   });
 
-  it('replays every featured creature to its stored score, bit for bit', async () => {
-    const { gallery: g } = readGallery(FILE);
+  // one test a run, each with room for a loaded machine (a run's replays take 5–60 s on a quiet one)
+  const { gallery: shipped } = readGallery(FILE);
+  it.each(shipped.runs.map((run) => [run.title, run] as const))('replays every featured creature of "%s" to its stored score, bit for bit', async (_, run) => {
+    const params = evolutionParamsSchema.parse(run.params);
+    const e = await engine(params.sim.rapierBuild);
     let checked = 0;
-    for (const run of g.runs) {
-      const params = evolutionParamsSchema.parse(run.params);
-      const e = await engine(params.sim.rapierBuild);
-      for (const c of run.creatures.filter((x) => x.featured !== null)) {
-        const r = evaluate(e, c.genome, evaluationParamsFor(params, c.generation));
-        const why = `${run.title}, ${c.featured}`;
-        expect(compareScores(c, r).verdict, why).toBe('verified');
-        expect([r.fitness, r.area, r.damage, r.steps], why).toEqual([c.fitness, c.area, c.damage, c.steps]);
-        expect(r.gait, why).toEqual(c.gait);
-        expect(r.flags, why).toEqual(c.flags);
-        checked++;
-      }
+    for (const c of run.creatures.filter((x) => x.featured !== null)) {
+      const r = evaluate(e, c.genome, evaluationParamsFor(params, c.generation));
+      const why = `${run.title}, ${c.featured}`;
+      expect(compareScores(c, r).verdict, why).toBe('verified');
+      expect([r.fitness, r.area, r.damage, r.steps], why).toEqual([c.fitness, c.area, c.damage, c.steps]);
+      expect(r.gait, why).toEqual(c.gait);
+      expect(r.flags, why).toEqual(c.flags);
+      checked++;
     }
     expect(checked).toBeGreaterThan(0);
-  });
+  }, 600_000);
 });
