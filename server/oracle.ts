@@ -2,10 +2,14 @@
  * The ODE oracle from Node (docs/oracle.md): scores genomes in ODE, the
  * authors' engine, with the authors' world, through wasm/oracle/ode-oracle.
  *
- *   const results = await oracleEvaluate(genomes, worldEvaluationParams('authors'), { kernel });
+ *   const results = await oracleEvaluate(genomes, oracleParams(worldEvaluationParams('authors')), { kernel });
  *   results[i].fitness          // the fitness of params.fitness.variant
  *   results[i].paper.fitness    // both variants, always: .paper and .authorsCode
  *   results[i].flags            // [] or e.g. ['non-finite'], ['runaway-speed'], ['invalid-body'] (then fitness 0)
+ *
+ * `oracleParams` (shared/worlds.ts) gives the authors' 1 ms step whatever
+ * step Rapier's world takes; the oracle steps at params.sim.dt and always
+ * uses the authors' contact mu 1 (a force limit in ODE's mode 0).
  *
  * Each genome's phenotype (server/phenotype.ts) goes to one oracle process on
  * its stdin; at most `concurrency` (default and at most 2) run at once, in the
