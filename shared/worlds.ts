@@ -16,15 +16,13 @@ import { type GenomePriors, DEFAULT_PRIORS } from './random-genome.ts';
 export const WORLD_NAMES = ['metric', 'authors'] as const;
 /** The authors' own step [code]: what the ODE oracle always uses. */
 export const AUTHORS_DT = 1 / 1000;
-/** ODE's contact mu in the authors' code: a force limit of 1 N a contact point (mode 0) [code]. */
-export const AUTHORS_MU = 1;
-
 /**
- * The parameters the ODE oracle runs a creature with: the authors' world as they ran it, 1 ms
- * steps and mu 1 (a force limit there), whatever step and friction Rapier's calibrated world uses.
+ * The parameters the ODE oracle runs a creature with: the authors' 1 ms step, whatever step
+ * Rapier's world uses. (The oracle's contact mu is its own, the authors' 1 N force limit; it
+ * does not read sim.friction, Rapier's calibrated coefficient: wasm/oracle/ode-oracle.c.)
  */
 export function oracleParams(p: EvaluationParams): EvaluationParams {
-  return { ...p, sim: { ...p.sim, dt: AUTHORS_DT, friction: AUTHORS_MU } };
+  return { ...p, sim: { ...p.sim, dt: AUTHORS_DT } };
 }
 export type WorldName = (typeof WORLD_NAMES)[number];
 
