@@ -99,7 +99,7 @@ function ode(g: Genome, name: string): Sample[] {
     .map((f) => ({ t: f.step * AUTHORS_DT, head: f.head, rotation: f.rotation, angvel: f.angvel }));
 }
 
-function measure(kind: 'rest' | 'fall' | 'hinge', s: Sample[], g: Genome): number {
+function measure(kind: 'rest' | 'fall' | 'hinge', s: Sample[]): number {
   if (kind === 'rest') return s.find((x) => x.t >= 1)!.head[1];
   if (kind === 'fall') {
     const z0 = s[0].head[1];
@@ -108,7 +108,6 @@ function measure(kind: 'rest' | 'fall' | 'hinge', s: Sample[], g: Genome): numbe
   }
   // limb 2's spin about the vertical relative to the torso's (the hinge is vertical at the start)
   const x = s.find((v) => v.t >= 0.5)!;
-  void g;
   return x.angvel[2 * 3 + 1] - x.angvel[1];
 }
 
@@ -116,8 +115,8 @@ console.log(`authors' world, Rapier dt ${params.sim.dt} s, ODE dt ${AUTHORS_DT} 
 console.log('| scene | Rapier | ODE | difference |');
 console.log('|---|---|---|---|');
 for (const sc of scenes) {
-  const r = measure(sc.measure, rapier(sc.genome), sc.genome);
-  const o = measure(sc.measure, ode(sc.genome, sc.name), sc.genome);
+  const r = measure(sc.measure, rapier(sc.genome));
+  const o = measure(sc.measure, ode(sc.genome, sc.name));
   const diff = sc.measure === 'rest' ? `${((r - o) * 1000).toFixed(1)} mm` : `${((100 * (r - o)) / o).toFixed(0)}%`;
   console.log(`| ${sc.name} | ${r.toFixed(4)} | ${o.toFixed(4)} | ${diff} |`);
 }
