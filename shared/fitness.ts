@@ -28,7 +28,7 @@ export interface Frame {
 }
 
 export interface GaitFigures {
-  /** Fraction of scored steps with the head at or above (1 − δ)·z0. */
+  /** Fraction of scored steps the area counts: the head at or above (1 − δ)·z0 (and, by the rules in force, no jump, the footing kept). */
   readonly headAboveFraction: number;
   /** Distinct limbs that touched the ground during scoring. */
   readonly limbsTouched: number;
@@ -201,7 +201,9 @@ export class FitnessAccumulator {
     const { maxStepMotion } = this.params;
     // [code] a step in which the head jumped a metre or more is not counted (a solver kick, not a walk)
     const jumped = maxStepMotion !== undefined && Math.sqrt(dx * dx + (hy - this.py) * (hy - this.py) + dz * dz) >= maxStepMotion;
-    const t = jumped ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
+    const { footing } = this.params;
+    const offFeet = footing !== undefined && (bodyContact || (footing === 'two-limbs' && limbContacts > 2));
+    const t = jumped || offFeet ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
     this.sx += t * dx;
     this.sz += t * dz;
     this.headBelowSteps = t === 0 ? this.headBelowSteps + 1 : 0;

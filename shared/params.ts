@@ -137,6 +137,12 @@ export const fitnessParamsSchema = z
      * vertical spin with the box's body-frame I_zz, as the authors' loop leaves it (MODEL.md §5).
      */
     authorsAngularDamage: z.enum(['all-axes', 'vertical']).optional(),
+    /**
+     * [choice, off in the paper presets; issue 13 item 7] Which ground contacts a scored step
+     * allows: 'limbs', none by a TORSO or HEAD box; 'two-limbs', that and at most two LIMB boxes.
+     * A step that breaks the rule counts as if the head were below the threshold. Absent: any.
+     */
+    footing: z.enum(['limbs', 'two-limbs']).optional(),
   })
   .strict();
 export type FitnessParams = Readonly<z.infer<typeof fitnessParamsSchema>>;

@@ -215,6 +215,29 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(up.result().area).toBe(0);
   });
 
+  it("footing: 'limbs' drops steps with the torso or head on the ground, 'two-limbs' also those on three or more limbs", () => {
+    const limbs: LimbMass[] = [
+      { type: 'TORSO', mass: 1, inertia: [1, 1, 1] },
+      headOnly[0],
+      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
+      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
+      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
+    ];
+    // four steps of 0.25 m along x at z0 = 1, on: the torso and a limb; two limbs; three limbs; nothing (a flight)
+    const contacts = [[1, 0, 1, 0, 0], [0, 0, 1, 1, 0], [0, 0, 1, 1, 1], [0, 0, 0, 0, 0]];
+    const run = (footing?: 'limbs' | 'two-limbs') => {
+      const acc = new FitnessAccumulator(limbs, SCHED, params({ footing }), 0.1);
+      acc.prime(frame(5, { head: [0, 1, 0] }));
+      contacts.forEach((touching, i) => acc.step(frame(5, { head: [0.25 * (i + 1), 1, 0], touching })));
+      return acc.result();
+    };
+    // every step: Σ = 1, p_n − p_0 = 1 → A = 1; 'limbs': steps 2–4, Σ = 0.75 → 0.75; 'two-limbs': steps 2 and 4 → 0.5
+    expect(run().area).toBeCloseTo(1, 12);
+    expect(run('limbs').area).toBeCloseTo(0.75, 12);
+    expect(run('two-limbs').area).toBeCloseTo(0.5, 12);
+    expect(run('two-limbs').gait.headAboveFraction).toBe(0.5);
+  });
+
   it("authorsAngularDamage 'vertical': only the vertical spin, with the box's body-frame moment about its own vertical axis", () => {
     const limbs: LimbMass[] = [{ type: 'TORSO', mass: 2, inertia: [1, 2, 3] }, headOnly[0]];
     const hit = (authorsAngularDamage?: 'vertical' | 'all-axes') => {

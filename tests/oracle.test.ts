@@ -141,6 +141,14 @@ describe.skipIf(unavailable !== null)('the ODE oracle', () => {
     }
   });
 
+  it('refuses fitness rules its C fitness does not implement, naming them', async () => {
+    const kernel = await loadNodeKernel();
+    const genome = randomGenome(Rng.from(7, 0), kernel, worldPriors('authors')).genome;
+    const p = authors();
+    await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, footing: 'limbs' } }, { kernel })).rejects.toThrow(/does not implement fitness\.footing/);
+    await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, mustEndUpright: true } }, { kernel })).rejects.toThrow(/fitness\.mustEndUpright/);
+  });
+
   it('rejects malformed input with a message and exit code 2', () => {
     const bin = ensureOracleBuilt();
     for (const input of ['{', '{"format": 1}', '[1, 2]', '{"format":"upright-phenotype/1"}', '']) {
