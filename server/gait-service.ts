@@ -16,6 +16,7 @@ import type { Genome } from '../shared/genome.ts';
 import type { EvaluationParams } from '../shared/params.ts';
 import { type EvaluationResult, InvalidBodyError, Simulation, unscoredResult } from '../shared/simulate.ts';
 import type { EvalJob, Evaluator } from './evaluator.ts';
+import { DomainError } from './errors.ts';
 import { WorkerPool } from './pool.ts';
 
 export interface GaitMeasure {
@@ -57,8 +58,12 @@ export interface CreatureGait {
   note?: string;
 }
 
-/** Too many classes are being computed, or the server is closing: try again later (503). */
-export class GaitBusyError extends Error {}
+/** Too many classes are being computed, or the server is closing: try again later ('unavailable'). */
+export class GaitBusyError extends DomainError {
+  constructor(message: string) {
+    super('unavailable', message);
+  }
+}
 
 export interface GaitServiceOptions {
   /** The evaluator to run gait jobs on; it must answer as ./gait-worker.ts does. Default: a WorkerPool of `workers` gait workers, started on first use. */

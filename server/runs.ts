@@ -6,6 +6,7 @@
 import { EventEmitter } from 'node:events';
 import { z } from 'zod';
 import type { Archive, RunRecord } from './archive.ts';
+import { DomainError } from './errors.ts';
 import type { Evaluator } from './evaluator.ts';
 import { evolve, type Progress } from './evolve.ts';
 import type { Kernel } from '../shared/kernel.ts';
@@ -26,22 +27,24 @@ export interface RunEvent {
   readonly data: unknown;
 }
 
+export type RunView = RunRecord & { generationsDone: number; active: boolean; progress: Progress | null };
+
+export interface RunSnapshot {
+  runId: number;
+  status: RunRecord['status'];
+  generation: number;
+  active: boolean;
+  progress: Progress | null;
+  lastEventId: number;
+  missed: boolean;
+}
+
 /** Events kept per run for Last-Event-ID resumption. */
 export const LOG_SIZE = 5000;
 /** How long pause and stop wait for the creatures in flight before answering (ms). */
 const SETTLE_MS = 10_000;
 
-export class RunError extends Error {
-  constructor(
-    message: string,
-    readonly status: number,
-    readonly field?: string,
-  ) {
-    super(message);
-  }
-}
-
-/** Turns a validated POST /api/runs body into the run's full parameter set; throws RunError 400 naming the field when they do not fit together. */
+/** Turns a validated POST /api/runs body into the run's full parameter set; throws an 'invalid' DomainError naming the field when they do not fit together. */
 export function paramsFromRequest(r: CreateRunRequest): EvolutionParams {
   const world = r.world ?? 'metric';
   const base = presetParams(r.preset, {}, world);
@@ -75,12 +78,12 @@ export function paramsFromRequest(r: CreateRunRequest): EvolutionParams {
     const issue = e.issues[0];
     const field = issue.path.length ? String(issue.path[issue.path.length - 1]) : undefined;
     const detail = field === 'elite' ? ` (elite ${r.elite ?? base.elite}, population ${r.population ?? base.population})` : '';
-    throw new RunError(`${field ? `${field}: ` : ''}${issue.message}${detail} with preset "${r.preset}"`, 400, field);
+    throw new DomainError('invalid', `${field ? `${field}: ` : ''}${issue.message}${detail} with preset "${r.preset}"`, field);
   }
   if (params.population * params.generations > MAX_RUN_CREATURES) {
-    throw new RunError(
+    throw new DomainError(
+      'invalid',
       `generations: population × generations must not exceed ${MAX_RUN_CREATURES.toLocaleString('en')} (got ${params.population} × ${params.generations} with preset "${r.preset}")`,
-      400,
       'generations',
     );
   }
@@ -95,7 +98,7 @@ interface Active {
 }
 
 export interface RunManagerOptions {
-  /** Runs evolving at once (default 4); creating or resuming more is refused with 429. */
+  /** Runs evolving at once (default 4); creating or resuming more is a 'busy' DomainError. */
   maxActive?: number;
 }
 
@@ -152,9 +155,28 @@ export class RunManager {
     return this.active.has(runId) ? (this.latestProgress.get(runId) ?? null) : null;
   }
 
+  /** The run as the API shows it: the archive's record, and whether (and how far) it is evolving here. */
+  view(run: RunRecord): RunView {
+    return { ...run, generationsDone: this.archive.completeGenerations(run.id), active: this.isActive(run.id), progress: this.progressOf(run.id) };
+  }
+
+  /** Where the run stands now, for an event stream to start from (`missed`: from eventsSince). */
+  snapshot(runId: number, missed: boolean): RunSnapshot {
+    const now = this.get(runId);
+    return {
+      runId,
+      status: now.status,
+      generation: now.generation,
+      active: this.isActive(runId),
+      progress: this.progressOf(runId),
+      lastEventId: this.lastEventId,
+      missed,
+    };
+  }
+
   /** Asks the run to pause, then waits (a few seconds at most) for the creatures in flight. */
   async pause(runId: number): Promise<RunRecord> {
-    const run = this.mustGet(runId);
+    const run = this.get(runId);
     const a = this.active.get(runId);
     if (!a) {
       if (run.status === 'paused') return run;
@@ -164,7 +186,7 @@ export class RunManager {
         this.publish(runId, 'status', { status: 'paused' });
         return this.archive.getRun(runId)!;
       }
-      throw new RunError(`run ${runId} is ${run.status}, not running: only a running run can be paused`, 409);
+      throw new DomainError('conflict', `run ${runId} is ${run.status}, not running: only a running run can be paused`);
     }
     a.controller.abort();
     await settle(a.done);
@@ -172,20 +194,20 @@ export class RunManager {
   }
 
   async resume(runId: number): Promise<RunRecord> {
-    const run = this.mustGet(runId);
+    const run = this.get(runId);
     const a = this.active.get(runId);
     if (a && !a.controller.signal.aborted) return run;
-    if (a?.stopping) throw new RunError(`run ${runId} is stopping and cannot be resumed`, 409);
+    if (a?.stopping) throw new DomainError('conflict', `run ${runId} is stopping and cannot be resumed`);
     if (!a && run.status !== 'paused' && run.status !== 'running' && run.status !== 'failed') {
-      throw new RunError(`run ${runId} is ${run.status} and cannot be resumed (only paused or failed runs can)`, 409);
+      throw new DomainError('conflict', `run ${runId} is ${run.status} and cannot be resumed (only paused or failed runs can)`);
     }
     // still pausing: let the creatures in flight finish, then start again, unless a stop came meanwhile
     if (a) {
       await a.done;
-      if (a.stopping) throw new RunError(`run ${runId} was stopped while it paused and cannot be resumed`, 409);
+      if (a.stopping) throw new DomainError('conflict', `run ${runId} was stopped while it paused and cannot be resumed`);
       const now = this.archive.getRun(runId)!;
       if (now.status !== 'paused' && now.status !== 'running' && now.status !== 'failed') {
-        throw new RunError(`run ${runId} is ${now.status} and cannot be resumed (only paused or failed runs can)`, 409);
+        throw new DomainError('conflict', `run ${runId} is ${now.status} and cannot be resumed (only paused or failed runs can)`);
       }
     }
     if (this.active.has(runId)) return this.archive.getRun(runId)!;
@@ -195,7 +217,7 @@ export class RunManager {
   }
 
   async stop(runId: number): Promise<RunRecord> {
-    const run = this.mustGet(runId);
+    const run = this.get(runId);
     const a = this.active.get(runId);
     if (a) {
       a.stopping = true;
@@ -204,7 +226,7 @@ export class RunManager {
     } else if (run.status === 'stopped') {
       return run;
     } else if (run.status === 'finished') {
-      throw new RunError(`run ${runId} is already finished`, 409);
+      throw new DomainError('conflict', `run ${runId} is already finished`);
     } else {
       this.archive.setRunStatus(runId, 'stopped');
       this.publish(runId, 'status', { status: 'stopped' });
@@ -214,13 +236,14 @@ export class RunManager {
 
   private checkCapacity(): void {
     if (this.active.size >= this.maxActive) {
-      throw new RunError(`${this.active.size} runs are evolving already (at most ${this.maxActive} at once): pause or stop one first`, 429);
+      throw new DomainError('busy', `${this.active.size} runs are evolving already (at most ${this.maxActive} at once): pause or stop one first`);
     }
   }
 
-  private mustGet(runId: number): RunRecord {
+  /** The run as archived; a 'not-found' DomainError naming `id` when there is none. */
+  get(runId: number): RunRecord {
     const run = this.archive.getRun(runId);
-    if (!run) throw new RunError(`no run with id ${runId}`, 404, 'id');
+    if (!run) throw new DomainError('not-found', `no run with id ${runId}`, 'id');
     return run;
   }
 

@@ -1,5 +1,5 @@
 /**
- * Response shapes of the genealogy endpoints of server/app.ts (the request
+ * Response shapes of the genealogy endpoints (server/http/routes/genealogy.ts; the request
  * side is validated there): the client checks every answer against these,
  * and tests/genealogy-api.test.ts checks the server against them.
  *
@@ -17,7 +17,7 @@ const id = int.positive();
 export const MEASURES = ['pedigree', 'genetic'] as const;
 export const measureSchema = z.enum(MEASURES);
 
-/** Bounds of the pedigree endpoint's `depth` (server/app.ts genealogyQuery). */
+/** Bounds of the pedigree endpoint's `depth` (server/http/routes/genealogy.ts pedigreeQuery). */
 export const PEDIGREE_DEPTH_MAX = 50;
 export const PEDIGREE_DEPTH_DEFAULT = 4;
 

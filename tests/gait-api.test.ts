@@ -24,10 +24,10 @@ const tmp = tempDir('upright-gait-api-');
 let server: UprightServer;
 let e: Engine;
 const ids: Record<string, number> = {};
+const db = join(tmp.dir, 'gait.db');
 
 beforeAll(async () => {
   e = await engine();
-  const db = join(tmp.dir, 'gait.db');
   const a = Archive.open(db);
   try {
     const runId = a.createRun({ preset: 'paper-b', seed: 1, params: presetParams('paper-b') }).id;
@@ -87,6 +87,19 @@ describe('GET /api/creatures/:id/gait', () => {
     expect((await call(server.url, 'GET', '/api/creatures/999999/gait')).status).toBe(404);
     expect((await call(server.url, 'GET', `/api/creatures/${ids.stepper}/gait?x=1`)).status).toBe(400);
     expect((await call(server.url, 'POST', `/api/creatures/${ids.stepper}/gait`, { json: {} })).status).toBe(405);
+  });
+
+  it('with too many classes being computed the answer is 503 with Retry-After, the message from the service', async () => {
+    // maxPending 0: every class not cached yet is one too many
+    const busy = await createServer({ db, port: 0, evaluator: new InlineEvaluator(), clientDir: join(tmp.dir, 'no-client'), resume: false, gait: { maxPending: 0 } });
+    try {
+      const r = await call(busy.url, 'GET', `/api/creatures/${ids.stepper}/gait`);
+      expect(r.status).toBe(503);
+      expect(r.headers.get('retry-after')).toBe('2');
+      expect(r.body).toEqual({ error: '0 gait classes are being computed; try again shortly' });
+    } finally {
+      await busy.close();
+    }
   });
 });
 

@@ -9,7 +9,8 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { Archive } from '../server/archive.ts';
 import { type EvalJob, type EvalOutcome, type Evaluator, InlineEvaluator } from '../server/evaluator.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
-import { RunError, RunManager, type RunEvent } from '../server/runs.ts';
+import { DomainError } from '../server/errors.ts';
+import { RunManager, type RunEvent } from '../server/runs.ts';
 import type { Kernel } from '../shared/kernel.ts';
 import { tempDir, waitFor } from './helpers/server.ts';
 
@@ -58,9 +59,9 @@ describe('RunManager', () => {
 
     expect((await stopped).status).toBe('stopped');
     const r = await resumed;
-    expect(r).toBeInstanceOf(RunError);
-    expect((r as RunError).status).toBe(409);
-    expect((r as RunError).message).toMatch(/stop/);
+    expect(r).toBeInstanceOf(DomainError);
+    expect((r as DomainError).kind).toBe('conflict'); // 409 over HTTP
+    expect((r as DomainError).message).toMatch(/stop/);
     await paused;
     expect(runs.isActive(run.id)).toBe(false);
     expect(archive.getRun(run.id)!.status).toBe('stopped');
