@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Rebuilds wasm/kernel.wasm from wasm/kernel.c with emscripten.
-# The output is committed; tests/kernel-build.test.ts checks that a rebuild matches it byte for byte.
+# The output is committed; tests/kernel.test.ts checks that a rebuild matches it byte for byte (skipped without emcc).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 out="${1:-$here/kernel.wasm}"

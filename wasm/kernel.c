@@ -213,6 +213,9 @@ EXPORT int32_t k_step(int32_t id) {
     int jn = c->joint_neuron[l];
     if (jn < 0) { c->out[l] = 0; continue; }
     double out = nout[jn];
+    /* The authors' published code's rule (MODEL.md §4 marks it [code]; the paper
+     * is silent): a low-pass of the actuator output into the hinge motor's
+     * target velocity, a steady out = ±1 settling at ±6. */
     c->motor_v[l] = (2.0 * c->motor_v[l] + 6.0 * out) / 3.0;
     c->out[l] = c->motor_v[l];
   }
