@@ -92,7 +92,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /**
@@ -108,7 +108,7 @@ export const PRESETS: Record<
   {
     description: string;
     overrides: Partial<EvolutionParams>;
-    /** The paper's own f_min, used unchanged in the authors' world, where scores are in the paper's units. */
+    /** f_min in the authors' world, where scores are in the paper's units: the paper's own for its presets. */
     printedMinScore?: number | null;
   }
 > = {
@@ -138,6 +138,32 @@ export const PRESETS: Record<
       minScore: 0.0035,
       fitness: { ...DEFAULT_FITNESS_PARAMS, mustEndUpright: true },
     },
+  },
+  // Issue 13, item 7 (docs/RESULTS.md, "The smallest change that yields a biped"): paper-b with one
+  // rule each, for the authors' world. f_min keeps paper-b's acceptance rate under the rule, 500
+  // random creatures of seed 3 (tests/bench/acceptance.ts): 28.4% in the authors' world (paper-b's
+  // 0.5 accepts that many there), 20% in the metric world (its 0.05).
+  'paper-b-feet': {
+    description: "paper-b where a step counts only while neither torso nor head touches the ground (our extension, for --world authors: paper-b's best crawl on their torsos there)",
+    overrides: {
+      population: 1000,
+      elite: 25,
+      generations: 10,
+      minScore: 0.047,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs' },
+    },
+    printedMinScore: 0.35,
+  },
+  'paper-b-two-feet': {
+    description: 'paper-b-feet where a step also counts only on at most two limbs (our extension, for --world authors)',
+    overrides: {
+      population: 1000,
+      elite: 25,
+      generations: 10,
+      minScore: 0.028,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'two-limbs' },
+    },
+    printedMinScore: 0.22,
   },
   quick: {
     description: 'A small smoke run: 12 creatures, elite 2, generations 0–3, evaluations of 2 s growing 0.5 s a generation (3.5 s at generation 3)',
