@@ -24,6 +24,7 @@ import { FitnessAccumulator } from '../../shared/fitness.ts';
 import { evaluateBatched } from '../../shared/world-batch.ts';
 import { parseWorldName, worldEvaluationParams, worldPriors } from '../../shared/worlds.ts';
 import type { Genome } from '../../shared/genome.ts';
+import { buildBrain } from '../../shared/brain.ts';
 
 const { values } = parseArgs({
   options: { 'per-world': { type: 'string' }, world: { type: 'string' }, count: { type: 'string' }, seconds: { type: 'string' } },
@@ -92,3 +93,25 @@ micros['ours (whole − rapier)'] = whole - micros['rapier world.step'];
 console.log(`${worldName} world, ${perWorld ? `${perWorld} per world, ${set.length} creatures` : 'one creature per world, the reference set'}; per creature-step:`);
 for (const [k, v] of Object.entries(micros)) console.log(`${k.padEnd(26)} ${(v / steps).toFixed(2).padStart(7)} µs/step  ${((100 * v) / whole).toFixed(1).padStart(5)}%`);
 console.log(`ours / rapier: ${(micros['ours (whole − rapier)'] / micros['rapier world.step']).toFixed(3)}`);
+
+// Why the two largest parts of ours have a floor. The kernel's work is the model's: per step, a
+// tanh per sensor (6 per limb), an atan2 per joint angle, and a tanh or exp per neuron in each of
+// the 6 network updates (MODEL.md §3–4). The state read is rapier.js's: a body's pose and
+// velocities come out through 4 calls, and Rapier writes each element through a call back into JS.
+const brains = set.map((g) => buildBrain(develop(g, engine.kernel)));
+const transcendentals = brains.map((b) => 6 * b.nLimbs + (b.nLimbs - 1) + params.sim.brainUpdatesPerStep * b.fn.length);
+const limbs = brains.reduce((n, b) => n + b.nLimbs, 0) / brains.length;
+console.log(`kernel: ${(transcendentals.reduce((a, b) => a + b, 0) / brains.length).toFixed(0)} tanh/exp/atan2 per step on average (${limbs.toFixed(1)} limbs, ${params.sim.brainUpdatesPerStep} network updates per step)`);
+let callbacks = 0;
+const counter = new Proxy(new Float64Array(4), {
+  set(t, k, v) {
+    callbacks++;
+    return Reflect.set(t, k, v);
+  },
+});
+const w = new engine.rapier.World({ x: 0, y: -9.81, z: 0 });
+const b = w.createRigidBody(engine.rapier.RigidBodyDesc.dynamic());
+const rawBodies = (w.bodies as unknown as { raw: Record<string, (h: number, out: unknown) => void> }).raw;
+for (const read of ['rbTranslation', 'rbRotation', 'rbLinvel', 'rbAngvel']) rawBodies[read](b.handle, counter);
+w.free();
+console.log(`state read: 4 Rapier calls and ${callbacks} calls back into JS per body per step (rapier.js has no bulk read of body states)`);
