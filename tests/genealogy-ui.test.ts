@@ -18,7 +18,8 @@ import { presetParams } from '../shared/evolution.ts';
 import { Pedigree, type PedigreeRow } from '../shared/genealogy.ts';
 import { contributionsSchema, convergenceSchema, pedigreeGraphSchema } from '../shared/genealogy-api.ts';
 import { crossings, layoutPedigree } from '../client/genealogy/layout.ts';
-import { parseTarget, parseView, viewSearch, viewerHref } from '../client/genealogy/route.ts';
+import { viewerPath } from '../client/common/links.ts';
+import { parseTarget, parseView, viewSearch } from '../client/genealogy/route.ts';
 import { percent, slots } from '../client/genealogy/format.ts';
 import { chromiumAvailable, collectPageErrors, launchChromium } from './helpers/browser.ts';
 import { tempDir } from './helpers/server.ts';
@@ -215,7 +216,7 @@ describe('the page’s pure parts', () => {
     expect(parseView('?k=x&measure=nope&depth=999')).toEqual({ k: null, measure: 'pedigree', depth: 50 });
     expect(viewSearch(5, { k: null, measure: 'pedigree', depth: null })).toBe('?creature=5');
     expect(viewSearch(5, { k: 1, measure: 'genetic', depth: 3 })).toBe('?creature=5&k=1&measure=genetic&depth=3');
-    expect(viewerHref(2, 40)).toBe('c/2/40');
+    expect(viewerPath(2, 40)).toBe('c/2/40');
   });
 
   it('formats shares as percentages and slots', () => {

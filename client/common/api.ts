@@ -2,6 +2,16 @@
 import type { z } from 'zod';
 import { errorSchema } from '../../shared/api.ts';
 
+/** An API path relative to the page ('api/runs/1'): as an href it works under a path prefix too. */
+export const apiPath = (path: string) => `api/${path}`;
+
+/** An API URL resolved against the document base (Node tests pass a base of their own). */
+export const apiUrl = (path: string, baseURI: string = document.baseURI) => new URL(apiPath(path), baseURI).href;
+
+/** A request to an API path, its answer validated with schema; named in messages as docs/api.md names it ("GET /api/runs/1"). */
+export const apiRequest = <T>(schema: z.ZodType<T>, path: string, init?: RequestInit): Promise<T> =>
+  requestJson(schema, apiUrl(path), `${init?.method ?? 'GET'} /api/${path}`, init);
+
 export class ApiError extends Error {
   override name = 'ApiError';
   constructor(

@@ -5,7 +5,8 @@
  * (/c/RUN/CREATURE), the genealogy page and the genome download.
  */
 import type { CreatureSummaryDto, GenerationStatsDto } from '../../shared/api.ts';
-import { genealogyHref, genomeHref, viewerHref } from './api.ts';
+import { apiPath } from '../common/api.ts';
+import { genealogyHref, viewerHref } from '../common/links.ts';
 import { fill, h } from './dom.ts';
 import { GAIT_HEADER_TITLE, gaitCell } from './gait.ts';
 import { pictureCell } from './picture.ts';
@@ -21,7 +22,7 @@ const links = (runId: number, creatureId: number, generation: number, kind: 'bes
     ' ',
     h('a', { href: genealogyHref(creatureId), 'data-testid': 'genealogy-link', 'data-creature': creatureId, title: 'its ancestors' }, 'genealogy'),
     ' ',
-    h('a', { href: genomeHref(creatureId), 'data-testid': 'genome-link', download: '', title: 'download its genome (JSON)' }, 'genome'),
+    h('a', { href: apiPath(`creatures/${creatureId}/genome`), 'data-testid': 'genome-link', download: '', title: 'download its genome (JSON)' }, 'genome'),
   );
 
 export function renderBestByGeneration(el: HTMLElement, runId: number, stats: readonly GenerationStatsDto[]): void {

@@ -37,9 +37,3 @@ export function fill(el: Element, ...children: Child[]): void {
   el.replaceChildren();
   append(el, children);
 }
-
-export function byTestId<T extends Element = HTMLElement>(testId: string, root: ParentNode = document): T {
-  const el = root.querySelector<T & Element>(`[data-testid="${testId}"]`);
-  if (!el) throw new Error(`the page has no [data-testid="${testId}"]`);
-  return el;
-}

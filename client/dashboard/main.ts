@@ -5,7 +5,8 @@
  */
 import type { RunDto } from '../../shared/api.ts';
 import { listRuns } from './api.ts';
-import { byTestId, fill, h } from './dom.ts';
+import { byTestId } from '../common/dom.ts';
+import { fill, h } from './dom.ts';
 import { newRunForm } from './new-run.ts';
 import { type RunView, runView } from './run-view.ts';
 import { renderRunsList } from './runs-list.ts';

@@ -12,10 +12,9 @@
 import { creatureSchema } from '../../shared/api.ts';
 import type { Genome } from '../../shared/genome.ts';
 import type { EvaluationParams } from '../../shared/params.ts';
-import { requestJson } from '../common/api.ts';
+import { apiRequest } from '../common/api.ts';
 import { loadBrowserEngine } from '../common/engine.ts';
 import { type Film, type Framing, drawFilmFrame, filmCreature, frameFilm } from '../common/film.ts';
-import { apiUrl } from './api.ts';
 import { h } from './dom.ts';
 
 export const PICTURE_W = 96;
@@ -59,7 +58,7 @@ function next(): void {
 }
 
 async function make(id: number): Promise<{ film: Film; framing: Framing }> {
-  const c = await requestJson(creatureSchema, apiUrl(`creatures/${id}`), `GET /api/creatures/${id}`);
+  const c = await apiRequest(creatureSchema, `creatures/${id}`);
   const evaluation = c.evaluation as EvaluationParams;
   const engine = await loadBrowserEngine(evaluation.sim.rapierBuild);
   const f = await filmCreature(engine, c.genome as Genome, evaluation);

@@ -1,27 +1,18 @@
 /**
  * One run: its status and controls (pause, resume, stop), live progress from
- * its Server-Sent Events, the score chart, and its best creatures. The
- * EventSource resumes by itself with Last-Event-ID after a dropped
- * connection; each (re)connection starts with a snapshot of the run. A
- * gallery run (an excerpt shipped with the app, shared/gallery.ts) shows its
+ * its Server-Sent Events (run-events.ts), the score chart, and its best
+ * creatures. A gallery run (an excerpt shipped with the app, shared/gallery.ts) shows its
  * title and description instead of a note.
  */
-import type { z } from 'zod';
-import {
-  type GenerationStatsDto,
-  type RunDto,
-  generationEventSchema,
-  progressEventSchema,
-  snapshotEventSchema,
-  statusEventSchema,
-} from '../../shared/api.ts';
+import type { GenerationStatsDto, RunDto } from '../../shared/api.ts';
 import { EXCERPT_SENTENCE, galleryNoteOf } from '../../shared/gallery.ts';
-import { ApiError, eventsUrl, generations, getRun, runAction, topCreatures } from './api.ts';
+import { ApiError, generations, getRun, runAction, topCreatures } from './api.ts';
 import { renderBestByGeneration, renderTop } from './best.ts';
 import { renderChart } from './chart.ts';
 import { fill, h, svg } from './dom.ts';
 import { when } from './format.ts';
 import { progressView } from './progress.ts';
+import { type RunEvents, runEvents } from './run-events.ts';
 
 const TERMINAL = new Set(['finished', 'stopped', 'failed']);
 
@@ -57,7 +48,7 @@ function planned(params: unknown): Planned {
 export function runView(id: number, hooks: { onChange(run: RunDto): void }): RunView {
   const el = h('section', { class: 'run-view', 'data-testid': 'run-view', 'data-run-id': id }, h('p', { class: 'muted' }, `loading run ${id}…`));
   let disposed = false;
-  let source: EventSource | null = null;
+  let stream: RunEvents | null = null;
   let reloadTimer: ReturnType<typeof setTimeout> | undefined;
 
   const error = h('p', { class: 'form-error', 'data-testid': 'run-error', role: 'alert', hidden: true });
@@ -161,8 +152,8 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
         renderTop(top, id, t);
         if (r.progress && r.status === 'running') progress.update(r.progress);
         hooks.onChange(r);
-        if (TERMINAL.has(r.status)) closeStream();
-        else openStream();
+        if (TERMINAL.has(r.status)) stream?.close();
+        else if (!disposed) stream?.open();
       } catch (e) {
         showError(e);
       }
@@ -172,59 +163,21 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
       reloadTimer = setTimeout(reload, 150);
     };
 
-    const parseData = <T>(schema: z.ZodType<T>, e: MessageEvent): T | null => {
-      try {
-        const r = schema.safeParse(JSON.parse(e.data as string));
-        if (r.success) return r.data;
-        showError(`unexpected ${e.type} event: ${r.error.issues[0].path.join('.')}: ${r.error.issues[0].message}`);
-      } catch {
-        showError(`unreadable ${e.type} event`);
-      }
-      return null;
-    };
-    const closeStream = () => {
-      source?.close();
-      source = null;
-      live.textContent = '';
-      live.className = 'live';
-    };
-    const openStream = () => {
-      if (source || disposed) return;
-      const es = new EventSource(eventsUrl(id));
-      source = es;
-      es.addEventListener('open', () => {
-        live.textContent = 'live';
-        live.className = 'live on';
-      });
-      es.addEventListener('error', () => {
-        if (es.readyState === EventSource.CLOSED) {
-          live.textContent = 'disconnected';
-          source = null;
-        } else live.textContent = 'reconnecting…';
-        live.className = 'live off';
-      });
-      es.addEventListener('snapshot', (e) => {
-        const s = parseData(snapshotEventSchema, e as MessageEvent);
-        if (!s) return;
-        if (s.progress) progress.update(s.progress);
-        if (s.status !== run.status || s.missed) scheduleReload();
-      });
-      es.addEventListener('progress', (e) => {
-        const p = parseData(progressEventSchema, e as MessageEvent);
-        if (p) progress.update(p);
-      });
-      es.addEventListener('generation', (e) => {
-        const g = parseData(generationEventSchema, e as MessageEvent);
-        if (!g) return;
+    stream = runEvents(id, live, {
+      snapshot: (e) => {
+        if (e.progress) progress.update(e.progress);
+        if (e.status !== run.status || e.missed) scheduleReload();
+      },
+      progress: (p) => progress.update(p),
+      generation: (g) => {
         progress.update(g);
         scheduleReload();
-      });
-      es.addEventListener('status', (e) => {
-        const s = parseData(statusEventSchema, e as MessageEvent);
-        if (!s) return;
-        if (s.status !== run.status) scheduleReload();
-      });
-    };
+      },
+      status: (e) => {
+        if (e.status !== run.status) scheduleReload();
+      },
+      error: showError,
+    });
 
     const act = (action: 'pause' | 'resume' | 'stop') => async () => {
       if (action === 'stop' && !confirm(`Stop run ${id}? A stopped run cannot be resumed.`)) return;
@@ -252,8 +205,7 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
     dispose() {
       disposed = true;
       clearTimeout(reloadTimer);
-      source?.close();
-      source = null;
+      stream?.dispose();
     },
   };
 }

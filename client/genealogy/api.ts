@@ -4,7 +4,7 @@
  * endpoints, shared/api.ts for the rest), so a server that drifted shows up
  * as a message on the page, not as an empty chart.
  */
-import { ApiError, requestJson } from '../common/api.ts';
+import { ApiError, apiRequest } from '../common/api.ts';
 import type { z } from 'zod';
 import {
   type CreatureSummaryDto,
@@ -23,12 +23,12 @@ import {
   convergenceSchema,
   pedigreeGraphSchema,
 } from '../../shared/genealogy-api.ts';
-import { type Measure, apiUrl } from './route.ts';
+import type { Measure } from './route.ts';
 
 export { ApiError };
 
 const request = <T>(schema: z.ZodType<T>, path: string, signal?: AbortSignal): Promise<T> =>
-  requestJson(schema, apiUrl(document.baseURI, path), `GET /api/${path}`, { signal });
+  apiRequest(schema, path, { signal });
 
 export const getCreature = (id: number): Promise<CreatureSummaryDto> => request(creatureSummarySchema, `creatures/${id}`);
 export const getRun = (id: number): Promise<RunDto> => request(runSchema, `runs/${id}`);

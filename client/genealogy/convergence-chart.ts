@@ -9,6 +9,7 @@ import * as d3 from 'd3';
 import type { ConvergenceDto, ConvergencePointDto } from '../../shared/genealogy-api.ts';
 import { effective } from './format.ts';
 import type { Tooltip } from './tooltip.ts';
+import { chartSvg, chartWidth, emptyNote, plotArea, squarishHeight } from '../common/chart-frame.ts';
 
 export interface ConvergenceOptions {
   /** Generation of the creature on the page, marked on the chart. */
@@ -26,22 +27,12 @@ const SERIES = [
 export function renderConvergence(host: HTMLElement, data: ConvergenceDto, o: ConvergenceOptions): void {
   host.replaceChildren();
   const points = data.points;
-  const width = Math.max(320, host.clientWidth || 560);
-  const height = Math.round(Math.min(440, Math.max(300, width * 0.62)));
-  const iw = width - MARGIN.left - MARGIN.right;
-  const ih = height - MARGIN.top - MARGIN.bottom;
-  const svg = d3
-    .select(host)
-    .append('svg')
-    .attr('class', 'chart convergence-svg')
-    .attr('viewBox', `0 0 ${width} ${height}`)
-    .attr('width', width)
-    .attr('height', height)
-    .attr('role', 'img')
-    .attr('aria-label', 'contributors and effective ancestors of the best creature of each generation');
-  const g = svg.append('g').attr('transform', `translate(${MARGIN.left},${MARGIN.top})`);
+  const width = chartWidth(host, 320, 560);
+  const height = squarishHeight(width);
+  const svg = chartSvg(host, { className: 'chart convergence-svg', width, height, label: 'contributors and effective ancestors of the best creature of each generation' });
+  const { g, iw, ih } = plotArea(svg, width, height, MARGIN);
   if (points.length === 0) {
-    g.append('text').attr('class', 'empty-note').attr('x', iw / 2).attr('y', ih / 2).attr('text-anchor', 'middle').text('no complete generation after generation 0 yet');
+    emptyNote(g, iw, ih, 'no complete generation after generation 0 yet');
     return;
   }
   const gens = points.map((p) => p.generation);

@@ -9,6 +9,7 @@ import * as d3 from 'd3';
 import type { ConvergenceDto } from '../../shared/genealogy-api.ts';
 import { percent } from './format.ts';
 import type { Tooltip } from './tooltip.ts';
+import { chartSvg, chartWidth, emptyNote, plotArea } from '../common/chart-frame.ts';
 
 export interface LineageOptions {
   highlightGeneration: number | null;
@@ -38,22 +39,12 @@ type Row = { generation: number; id: number; others: number } & Record<string, n
 export function renderLineage(host: HTMLElement, data: ConvergenceDto, o: LineageOptions): LineageSeries[] {
   host.replaceChildren();
   const series = lineageSeries(data, o.top ?? 10);
-  const width = Math.max(360, host.clientWidth || 900);
+  const width = chartWidth(host, 360, 900);
   const height = 300;
-  const iw = width - MARGIN.left - MARGIN.right;
-  const ih = height - MARGIN.top - MARGIN.bottom;
-  const svg = d3
-    .select(host)
-    .append('svg')
-    .attr('class', 'chart lineage-svg')
-    .attr('viewBox', `0 0 ${width} ${height}`)
-    .attr('width', width)
-    .attr('height', height)
-    .attr('role', 'img')
-    .attr('aria-label', 'generation-0 mix of the best creature of each generation');
-  const g = svg.append('g').attr('transform', `translate(${MARGIN.left},${MARGIN.top})`);
+  const svg = chartSvg(host, { className: 'chart lineage-svg', width, height, label: 'generation-0 mix of the best creature of each generation' });
+  const { g, iw, ih } = plotArea(svg, width, height, MARGIN);
   if (data.points.length === 0) {
-    g.append('text').attr('class', 'empty-note').attr('x', iw / 2).attr('y', ih / 2).attr('text-anchor', 'middle').text('no complete generation after generation 0 yet');
+    emptyNote(g, iw, ih, 'no complete generation after generation 0 yet');
     return series;
   }
 

@@ -11,6 +11,7 @@ import type { GraphEdgeDto, GraphNodeDto, PedigreeGraphDto } from '../../shared/
 import { layoutPedigree } from './layout.ts';
 import { operatorLabel, percent, score, slots } from './format.ts';
 import type { Tooltip } from './tooltip.ts';
+import { chartSvg, chartWidth } from '../common/chart-frame.ts';
 
 export interface GraphOptions {
   /** Contribution of each node to the creature, at the node's own generation (the creature: 1). */
@@ -48,7 +49,7 @@ export function renderPedigreeGraph(host: HTMLElement, graph: PedigreeGraphDto, 
   const weight = (id: number) => o.contribution.get(id) ?? 0;
   const layout = layoutPedigree(nodes, edges, weight);
   const cols = layout.generations.length;
-  const width = Math.max(360, host.clientWidth || 900);
+  const width = chartWidth(host, 360, 900);
   const colGap = cols > 1 ? Math.max(width < 900 ? 84 : 120, (width - PAD.left - PAD.right) / (cols - 1)) : 0;
   const contentW = PAD.left + PAD.right + (cols - 1) * colGap;
   const contentH = PAD.top + PAD.bottom + Math.max(1, layout.maxRows) * ROW;
@@ -64,15 +65,7 @@ export function renderPedigreeGraph(host: HTMLElement, graph: PedigreeGraphDto, 
   // A crossover (or picking, grafting) of a creature with itself: drawn as the two-parent line it is, not as a copy's
   const selfed = (child: number) => TWO_PARENT_OPERATORS.has(byId.get(child)?.operator ?? '') && (parentsOf.get(child)?.length ?? 0) === 1;
 
-  const svg = d3
-    .select(host)
-    .append('svg')
-    .attr('class', 'chart graph-svg')
-    .attr('viewBox', `0 0 ${width} ${height}`)
-    .attr('width', width)
-    .attr('height', height)
-    .attr('role', 'img')
-    .attr('aria-label', `pedigree graph of creature ${graph.creature}, ${nodes.length} creatures over ${cols} generations`);
+  const svg = chartSvg(host, { className: 'chart graph-svg', width, height, label: `pedigree graph of creature ${graph.creature}, ${nodes.length} creatures over ${cols} generations` });
   svg.append('rect').attr('class', 'plot-bg').attr('width', width).attr('height', height);
   const world = svg.append('g').attr('class', 'world');
 

@@ -1,13 +1,12 @@
 /**
  * What the genealogy page shows, read from its query string, and the
  * addresses it hands out. Pure functions of strings, so they are testable in
- * Node; the page passes `location.search` and `document.baseURI`.
+ * Node; the page passes `location.search`.
  *
  *   genealogy.html?creature=ID             that creature's ancestry
  *   genealogy.html?run=R                   the run's best creature
  *   … &k=K&measure=pedigree|genetic&depth=D  the view (kept in the address so a link reproduces it)
  */
-import { archivedCreaturePath } from '../../shared/links.ts';
 import { MEASURES, PEDIGREE_DEPTH_MAX } from '../../shared/genealogy-api.ts';
 import type { Measure } from '../../shared/genealogy.ts';
 
@@ -71,11 +70,5 @@ export function viewSearch(creatureId: number, v: View): string {
   return `?${q}`;
 }
 
-/** The viewer page of an archived creature, relative to the document base ('c/RUN/ID'). */
-export const viewerHref = (runId: number, creatureId: number) => archivedCreaturePath(runId, creatureId).slice(1);
-
 /** This page for another creature (e.g. an ancestor), same view. */
 export const genealogyHref = (creatureId: number, v: View) => `genealogy.html${viewSearch(creatureId, v)}`;
-
-/** API URLs relative to the base, so a server mounted under a prefix works too. */
-export const apiUrl = (baseURI: string, path: string) => new URL(`api/${path}`, baseURI).href;

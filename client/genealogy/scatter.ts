@@ -9,6 +9,7 @@
 import * as d3 from 'd3';
 import { operatorLabel, percent, score, slots } from './format.ts';
 import type { Tooltip } from './tooltip.ts';
+import { chartSvg, chartWidth, plotArea, squarishHeight } from '../common/chart-frame.ts';
 
 export interface ScatterPoint {
   id: number;
@@ -37,8 +38,8 @@ const MARGIN = { top: 14, right: 18, bottom: 44, left: 58 };
 
 export function renderScatter(host: HTMLElement, points: readonly ScatterPoint[], o: ScatterOptions): void {
   host.replaceChildren();
-  const width = Math.max(320, host.clientWidth || 560);
-  const height = Math.round(Math.min(440, Math.max(300, width * 0.62)));
+  const width = chartWidth(host, 320, 560);
+  const height = squarishHeight(width);
   const iw = width - MARGIN.left - MARGIN.right;
   const ih = height - MARGIN.top - MARGIN.bottom;
 
@@ -46,18 +47,10 @@ export function renderScatter(host: HTMLElement, points: readonly ScatterPoint[]
   const others = o.showOthers && !o.logX ? points.filter((p) => p.contribution === 0 && Number.isFinite(p.fitness)) : [];
   const shown = [...others, ...ancestors];
 
-  const svg = d3
-    .select(host)
-    .append('svg')
-    .attr('class', 'chart scatter-svg')
-    .attr('viewBox', `0 0 ${width} ${height}`)
-    .attr('width', width)
-    .attr('height', height)
-    .attr('role', 'img')
-    .attr('aria-label', `score against contribution of the generation-${o.k} ancestors`);
+  const svg = chartSvg(host, { className: 'chart scatter-svg', width, height, label: `score against contribution of the generation-${o.k} ancestors` });
   const clipId = `scatter-clip-${Math.random().toString(36).slice(2)}`;
   svg.append('defs').append('clipPath').attr('id', clipId).append('rect').attr('width', iw).attr('height', ih);
-  const g = svg.append('g').attr('transform', `translate(${MARGIN.left},${MARGIN.top})`);
+  const { g } = plotArea(svg, width, height, MARGIN);
 
   const maxC = d3.max(ancestors, (p) => p.contribution) ?? 1;
   const minC = d3.min(ancestors, (p) => p.contribution) ?? 1e-3;

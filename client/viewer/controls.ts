@@ -5,6 +5,7 @@
  *   space  play / pause       r  restart        + / −  faster / slower
  *   ← / →  back / on 1 s      shift + ← / →  one step     Home / End  start / end
  */
+import { byTestId } from '../common/dom.ts';
 import type { Overlays } from './scene.ts';
 import { type Player, SPEEDS, type Speed } from './player.ts';
 import { formatSpeed } from './hud.ts';
@@ -37,7 +38,7 @@ export class Controls {
         <label><input type="checkbox" data-testid="toggle-axes"> joint axes</label>
       </span>
       <span class="keys">space play · r restart · + − speed · ← → scrub</span>`;
-    const q = <T extends HTMLElement>(id: string) => root.querySelector<T>(`[data-testid="${id}"]`)!;
+    const q = <T extends HTMLElement>(id: string) => byTestId<T>(id, root);
     this.playButton = q('play');
     this.speedSelect = q('speed');
     this.timeline = q('timeline');

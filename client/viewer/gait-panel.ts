@@ -6,6 +6,7 @@
  * step; the class is final once the replay has passed every step (until
  * then it reads "…" and the figures are those so far).
  */
+import { byTestId } from '../common/dom.ts';
 import type { LimbType } from '../../shared/genome.ts';
 import type { EvaluationResult } from '../../shared/simulate.ts';
 import type { GaitSummary } from '../../shared/gait.ts';
@@ -34,9 +35,9 @@ export class GaitPanel {
       <canvas class="gait-canvas" data-testid="gait-canvas"></canvas>
       <dl class="gait-figures" data-testid="gait-figures"></dl>`;
     this.canvas = root.querySelector('canvas')!;
-    this.figures = root.querySelector('[data-testid="gait-figures"]')!;
-    this.gaitClass = root.querySelector('[data-testid="gait-class"]')!;
-    this.classFigures = root.querySelector('[data-testid="gait-class-figures"]')!;
+    this.figures = byTestId('gait-figures', root);
+    this.gaitClass = byTestId('gait-class', root);
+    this.classFigures = byTestId('gait-class-figures', root);
     this.canvas.style.height = `${this.height()}px`;
   }
 
@@ -142,7 +143,7 @@ export class GaitPanel {
     if (this.gaitClass.textContent !== name) {
       this.gaitClass.textContent = name;
       this.gaitClass.dataset.gait = complete ? g.class : '';
-      const note = this.gaitClass.parentElement!.querySelector('[data-testid="gait-class-note"]')!;
+      const note = byTestId('gait-class-note', this.gaitClass.parentElement!);
       note.textContent = complete ? '' : '(when the replay has passed every step; the figures so far)';
     }
     const pct = (x: number) => `${(100 * x).toFixed(1)} %`;

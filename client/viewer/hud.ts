@@ -3,6 +3,7 @@
  * the score parts as they accumulate — A (head-height-weighted travel), D
  * (damage) and f = A / (1 + μD) — read from Simulation.result() between steps.
  */
+import { byTestId } from '../common/dom.ts';
 import type { EvaluationResult } from '../../shared/simulate.ts';
 import type { Replay } from './replay.ts';
 import type { Speed } from './player.ts';
@@ -26,7 +27,7 @@ export class Hud {
         <dt title="fitness f = A / (1 + μ D)">f</dt><dd data-testid="hud-fitness"></dd>
       </dl>
       <div class="hud-flags" data-testid="hud-flags"></div>`;
-    const q = (id: string) => root.querySelector<HTMLElement>(`[data-testid="hud-${id}"]`)!;
+    const q = (id: string) => byTestId(`hud-${id}`, root);
     this.el = {
       time: q('time'),
       phase: q('phase'),

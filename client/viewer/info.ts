@@ -3,6 +3,7 @@
  * parents (links to their own viewer pages), the archived scores, and the
  * "copy link" / "download genome" buttons.
  */
+import { byTestId } from '../common/dom.ts';
 import { encodeGenome } from '../../shared/genome.ts';
 import type { LinkPayload } from '../../shared/links.ts';
 import { scheduleFor } from '../../shared/params.ts';
@@ -36,11 +37,11 @@ export function renderInfo(root: HTMLElement, src: CreatureSource): void {
 
 /** Wires the share buttons. `score` gives the best known score to carry in a self-contained link. */
 export function wireShare(root: HTMLElement, src: CreatureSource, score: () => number | undefined): void {
-  const out = root.querySelector<HTMLInputElement>('[data-testid="share-url"]')!;
-  const note = root.querySelector<HTMLElement>('[data-testid="share-note"]')!;
-  const archivedButton = root.querySelector<HTMLButtonElement>('[data-testid="copy-archived-link"]')!;
-  const linkButton = root.querySelector<HTMLButtonElement>('[data-testid="copy-self-contained-link"]')!;
-  const download = root.querySelector<HTMLButtonElement>('[data-testid="download-genome"]')!;
+  const out = byTestId<HTMLInputElement>('share-url', root);
+  const note = byTestId<HTMLElement>('share-note', root);
+  const archivedButton = byTestId<HTMLButtonElement>('copy-archived-link', root);
+  const linkButton = byTestId<HTMLButtonElement>('copy-self-contained-link', root);
+  const download = byTestId<HTMLButtonElement>('download-genome', root);
 
   const copy = async (url: string, what: string) => {
     out.value = url;

@@ -8,6 +8,7 @@
  * without waiting on wall-clock playback).
  */
 import './viewer.css';
+import { byTestId } from '../common/dom.ts';
 import { loadBrowserEngine } from '../common/engine.ts';
 import { InvalidBodyError, type EvaluationResult } from '../../shared/simulate.ts';
 import { CreatureScene } from './scene.ts';
@@ -58,20 +59,18 @@ declare global {
   }
 }
 
-const $ = <T extends HTMLElement = HTMLElement>(id: string) => document.querySelector<T>(`[data-testid="${id}"]`)!;
-
 const hook = { state: 'loading', error: null, firstFrameMs: null } as ViewerHook;
 window.__viewer = hook;
 
 function showError(message: string): void {
   hook.state = 'error';
   hook.error = message;
-  const el = $('viewer-error');
+  const el = byTestId('viewer-error');
   el.textContent = message;
   el.hidden = false;
   // nothing else on the page works without a creature
   document.querySelector<HTMLElement>('.layout')!.hidden = true;
-  $('share').hidden = true;
+  byTestId('share').hidden = true;
   document.title = 'Creature viewer — error';
 }
 
@@ -101,7 +100,7 @@ function expectedScore(src: CreatureSource) {
  * replay, its check, the gait panel and the controls need no WebGL, so they work the same either way.
  */
 function makeStage(replay: Replay): Stage {
-  const canvas = $<HTMLCanvasElement>('viewer-canvas');
+  const canvas = byTestId<HTMLCanvasElement>('viewer-canvas');
   let why = 'this browser gives the page no WebGL';
   if (webglAvailable()) {
     try {
@@ -126,9 +125,9 @@ function makeStage(replay: Replay): Stage {
 
 async function main(): Promise<void> {
   const src = await loadSource(parseRoute(location), document.baseURI);
-  $('creature-title').textContent = src.title;
+  byTestId('creature-title').textContent = src.title;
   document.title = `${src.title} — creature viewer`;
-  renderInfo($('creature-info'), src);
+  renderInfo(byTestId('creature-info'), src);
 
   let engine;
   try {
@@ -139,9 +138,9 @@ async function main(): Promise<void> {
   const replay = new Replay(engine, src.genome, src.evaluation);
   const scene = makeStage(replay);
 
-  const hud = new Hud($('hud'));
-  const gait = new GaitPanel($('gait-panel'), replay.sim.body.limbs.map((l) => l.type));
-  const verification = new VerificationPanel($('verification'), expectedScore(src), src.archived ? 'archive' : 'link');
+  const hud = new Hud(byTestId('hud'));
+  const gait = new GaitPanel(byTestId('gait-panel'), replay.sim.body.limbs.map((l) => l.type));
+  const verification = new VerificationPanel(byTestId('verification'), expectedScore(src), src.archived ? 'archive' : 'link');
   let lastEnded = -1;
   let replayedScore: number | undefined;
   // The verdict comes from a second run stepped ahead of the picture; the playback's end is checked again.
@@ -157,7 +156,7 @@ async function main(): Promise<void> {
         },
       )
     : null;
-  wireShare($('share'), src, () => src.archived?.fitness ?? src.linkScore ?? replayedScore);
+  wireShare(byTestId('share'), src, () => src.archived?.fitness ?? src.linkScore ?? replayedScore);
 
   let drawn = '';
   let damage: readonly number[] = [];
@@ -194,7 +193,7 @@ async function main(): Promise<void> {
     }
   };
   const player = new Player(replay, guarded);
-  const controls = new Controls($('controls'), player);
+  const controls = new Controls(byTestId('controls'), player);
 
   Object.defineProperties(hook, {
     frames: { get: () => scene.frames },
@@ -222,7 +221,7 @@ async function main(): Promise<void> {
     result: () => replay.result(),
   } satisfies Partial<ViewerHook>);
 
-  $('stage-loading').hidden = true;
+  byTestId('stage-loading').hidden = true;
   guarded();
   hook.state = 'ready';
   player.play();

@@ -8,7 +8,9 @@
  *   viewer.html?run=RUN&creature=ID  the same, for a static viewer.html next to an API
  *   viewer.html#v=1&c=…              a self-contained link (shared/links.ts)
  */
-import { archivedCreaturePath, encodeLinkFragment, type LinkPayload } from '../../shared/links.ts';
+import { encodeLinkFragment, type LinkPayload } from '../../shared/links.ts';
+import { apiUrl } from '../common/api.ts';
+import { viewerPath } from '../common/links.ts';
 
 export type Route =
   | { readonly kind: 'archived'; readonly runId: number | null; readonly creatureId: number; readonly style: 'path' | 'query' }
@@ -60,7 +62,7 @@ export function parseRoute(loc: { readonly pathname: string; readonly search: st
  * 'c/R/P' is /c/R/P; for the query style it stays next to viewer.html.
  */
 export function creatureHref(runId: number, creatureId: number, style: 'path' | 'query'): string {
-  return style === 'path' ? archivedCreaturePath(runId, creatureId).slice(1) : `viewer.html?run=${runId}&creature=${creatureId}`;
+  return style === 'path' ? viewerPath(runId, creatureId) : `viewer.html?run=${runId}&creature=${creatureId}`;
 }
 
 /** Absolute archived link, e.g. http://host/c/1/2. */
@@ -75,5 +77,5 @@ export function selfContainedLink(baseURI: string, payload: LinkPayload): string
 
 /** Where the creature API lives: relative to the base, so a server mounted under a prefix works too. */
 export function creatureApiUrl(baseURI: string, creatureId: number): string {
-  return new URL(`api/creatures/${creatureId}`, baseURI).href;
+  return apiUrl(`creatures/${creatureId}`, baseURI);
 }

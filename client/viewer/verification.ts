@@ -6,6 +6,7 @@
  * fitness at full precision; the table shows recorded and replayed values side
  * by side, so a mismatch can be read off the page.
  */
+import { byTestId } from '../common/dom.ts';
 import type { EvaluationResult } from '../../shared/simulate.ts';
 import { type Comparison, type ScoreParts, compareScores, float64Bits } from './verify.ts';
 
@@ -27,10 +28,10 @@ export class VerificationPanel {
          fitness <code data-testid="replay-score"></code></p>
       <p class="note" data-testid="replay-note">${expected ? `checked against the ${source} when the replay ends` : `the ${source} carries no score to check against`}</p>
       <table class="scores" data-testid="score-table"></table>`;
-    this.status = root.querySelector('[data-testid="replay-status"]')!;
-    this.score = root.querySelector('[data-testid="replay-score"]')!;
-    this.table = root.querySelector('[data-testid="score-table"]')!;
-    this.note = root.querySelector('[data-testid="replay-note"]')!;
+    this.status = byTestId('replay-status', root);
+    this.score = byTestId('replay-score', root);
+    this.table = byTestId('score-table', root);
+    this.note = byTestId('replay-note', root);
     this.renderTable(null);
   }
 
