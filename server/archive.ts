@@ -12,15 +12,17 @@ import { deflateRawSync, inflateRawSync } from 'node:zlib';
 import Database from 'better-sqlite3';
 import type { GaitFigures } from '../shared/fitness.ts';
 import { type Genome, encodeGenome, parseGenome } from '../shared/genome.ts';
+import { type EvolutionParams, evolutionParamsSchema } from '../shared/evolution.ts';
+import { RUN_STATUSES, type RunStatus } from '../shared/run-params.ts';
 
-export type RunStatus = 'running' | 'paused' | 'stopped' | 'finished' | 'failed';
-export const RUN_STATUSES: readonly RunStatus[] = ['running', 'paused', 'stopped', 'finished', 'failed'];
+export { RUN_STATUSES, type RunStatus };
 
 export interface RunRecord {
   id: number;
   preset: string;
   seed: number;
-  params: unknown;
+  /** Parsed where they leave the archive, once: typed everywhere after. */
+  params: EvolutionParams;
   status: RunStatus;
   /** Highest generation with any creature, -1 if none. */
   generation: number;
@@ -338,11 +340,11 @@ export class Archive {
   }
 
   /** createdAt (ISO time) defaults to now; an imported run keeps its original one. */
-  createRun(r: { preset: string; seed: number; params: unknown; createdAt?: string }): RunRecord {
+  createRun(r: { preset: string; seed: number; params: EvolutionParams; createdAt?: string }): RunRecord {
     checkInt('seed', r.seed, Number.MIN_SAFE_INTEGER);
     const t = now();
     if (r.createdAt !== undefined && Number.isNaN(Date.parse(r.createdAt))) throw new RangeError(`createdAt must be an ISO time, got "${r.createdAt}"`);
-    const id = Number(this.stmt.insertRun.run(r.preset, r.seed, JSON.stringify(r.params ?? null), r.createdAt ?? t, t).lastInsertRowid);
+    const id = Number(this.stmt.insertRun.run(r.preset, r.seed, JSON.stringify(r.params), r.createdAt ?? t, t).lastInsertRowid);
     return this.getRun(id)!;
   }
 
@@ -773,13 +775,20 @@ function toRun(r: RunRow): RunRecord {
     id: r.id,
     preset: r.preset,
     seed: r.seed,
-    params: JSON.parse(r.params) as unknown,
+    params: runParams(r),
     status: r.status,
     generation: r.generation,
     createdAt: r.created_at,
     updatedAt: r.updated_at,
     note: r.note,
   };
+}
+
+function runParams(r: RunRow): EvolutionParams {
+  const p = evolutionParamsSchema.safeParse(JSON.parse(r.params));
+  if (p.success) return p.data;
+  const i = p.error.issues[0];
+  throw new Error(`run ${r.id}'s parameters are corrupt: ${[...i.path].map(String).join('.') || '(parameters)'}: ${i.message}`, { cause: p.error });
 }
 
 function corrupt(r: Omit<CreatureRow, 'genome'>, e: unknown): Error {

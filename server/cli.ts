@@ -11,6 +11,7 @@ import { randomGenome } from '../shared/random-genome.ts';
 import { Rng } from '../shared/rng.ts';
 import { evaluate } from '../shared/simulate.ts';
 import { DEFAULT_SIM_PARAMS, RAPIER_BUILDS, type RapierBuild } from '../shared/params.ts';
+import { SEED_RANGE, boundsOf, formatInterval, numberSchema } from '../shared/run-params.ts';
 import { type WorldName, oracleParams, parseWorldName, worldEvaluationParams, worldPriors } from '../shared/worlds.ts';
 import { loadNodeEngine, loadNodeKernel } from './node-engine.ts';
 import { Archive } from './archive.ts';
@@ -21,7 +22,7 @@ import { progressPrinter } from './progress.ts';
 import { cmdPhenotype } from './phenotype.ts';
 import { alifeCsv } from '../shared/genealogy.ts';
 import type { GalleryRun } from '../shared/gallery.ts';
-import { type EvolutionParams, PRESET_NAMES, PRESETS, type PresetName, applySettings, evaluationParamsFor, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
+import { type EvolutionParams, PRESET_NAMES, PRESETS, type PresetName, applySettings, evaluationParamsFor, presetParams } from '../shared/evolution.ts';
 
 export const DEFAULT_DB = 'data/upright.db';
 
@@ -143,7 +144,8 @@ async function cmdEvaluate(args: string[]): Promise<void> {
   const sim: { rapierBuild: RapierBuild; dt?: number } = { rapierBuild: build };
   if (values.dt !== undefined) {
     const dt = Number(values.dt);
-    if (!(dt > 0 && dt <= 0.05)) throw new UsageError(`--dt must be a number in (0, 0.05], got "${values.dt}"`);
+    const b = boundsOf('sim.dt');
+    if (!numberSchema(b).safeParse(dt).success) throw new UsageError(`--dt must be a number in ${formatInterval(b)}, got "${values.dt}"`);
     sim.dt = dt;
   }
   const text = readInput(positionals[0]);
@@ -238,10 +240,11 @@ async function cmdEvolve(args: string[]): Promise<void> {
   });
   const redis = redisOption(values.redis, values.workers);
   const overrides: Record<string, number> = {};
-  if (values.population !== undefined) overrides.population = intOption(values.population, 'population', undefined, 2, 100000);
-  if (values.generations !== undefined) overrides.generations = intOption(values.generations, 'generations', undefined, 1, 100000);
-  if (values.elite !== undefined) overrides.elite = intOption(values.elite, 'elite', undefined, 0, 100000);
-  const seed = intOption(values.seed, 'seed', 1, 0, 2 ** 31 - 1);
+  for (const k of ['population', 'generations', 'elite'] as const) {
+    const b = boundsOf(k);
+    if (values[k] !== undefined) overrides[k] = intOption(values[k], k, undefined, b.min!, b.max!);
+  }
+  const seed = intOption(values.seed, 'seed', 1, SEED_RANGE.min, SEED_RANGE.max);
   const workers = values.workers === undefined ? undefined : intOption(values.workers, 'workers', undefined, 1, 256);
   const { preset, world, params } = runParamsOption(values, overrides);
   const archive = openArchive(values.db);
@@ -307,7 +310,7 @@ async function cmdStats(args: string[]): Promise<void> {
     strict: true,
   });
   const count = intOption(values.random, 'random', undefined, 1, 1_000_000);
-  const seed = intOption(values.seed, 'seed', 1, 0, 2 ** 31 - 1);
+  const seed = intOption(values.seed, 'seed', 1, SEED_RANGE.min, SEED_RANGE.max);
   const generation = intOption(values.generation, 'generation', 0, 0, 100000);
   const workers = values.workers === undefined ? undefined : intOption(values.workers, 'workers', undefined, 1, 256);
   const engine = values.engine ?? 'rapier';
@@ -496,7 +499,7 @@ async function cmdTrace(args: string[]): Promise<void> {
     const c = archive.getCreature(id);
     if (!c) throw new UsageError(`no creature ${id} in ${values.db ?? DEFAULT_DB}`);
     const run = archive.getRun(c.runId)!;
-    const params = evaluationParamsFor(evolutionParamsSchema.parse(run.params), c.generation);
+    const params = evaluationParamsFor(run.params, c.generation);
     const { traceCreature, formatTrace } = await import('./trace.ts');
     const trace = traceCreature(await loadNodeEngine(params.sim.rapierBuild), c.genome, params, every);
     const replayed = trace.result.fitness === c.fitness ? 'replays its archived score exactly' : `MISMATCH: archived ${c.fitness}, replayed ${trace.result.fitness}`;

@@ -6,7 +6,7 @@ import { type Archive, type CreatureRecord, type CreatureSummary, creatureFields
 import { DomainError } from './errors.ts';
 import type { CreatureGait, GaitService } from './gait-service.ts';
 import type { CreatureQuery } from '../shared/api.ts';
-import { evaluationParamsFor, evolutionParamsSchema } from '../shared/evolution.ts';
+import { evaluationParamsFor } from '../shared/evolution.ts';
 import type { EvaluationParams } from '../shared/params.ts';
 
 /** The creature as archived; a 'not-found' DomainError naming `id` when there is none. */
@@ -28,7 +28,7 @@ export function creatureSummaries(archive: Archive, runId: number, q: CreatureQu
 
 /** The parameters the creature was scored with: its run's, at its generation. */
 export function evaluationOf(archive: Archive, c: CreatureRecord): EvaluationParams {
-  return evaluationParamsFor(evolutionParamsSchema.parse(archive.getRun(c.runId)!.params), c.generation);
+  return evaluationParamsFor(archive.getRun(c.runId)!.params, c.generation);
 }
 
 /** Everything about the creature, with what the viewer needs to replay it exactly. */

@@ -14,7 +14,6 @@ import {
   type EvolutionParams,
   breed,
   evaluationParamsFor,
-  evolutionParamsSchema,
   priorsFor,
   randomCandidate,
 } from '../shared/evolution.ts';
@@ -91,7 +90,7 @@ function creatureInput(runId: number, generation: number, index: number, child: 
 export function runParams(archive: Archive, runId: number): { params: EvolutionParams; seed: number } {
   const run = archive.getRun(runId);
   if (!run) throw new Error(`no run ${runId} in the archive`);
-  return { params: evolutionParamsSchema.parse(run.params), seed: run.seed };
+  return { params: run.params, seed: run.seed };
 }
 
 export async function evolve(o: EvolveOptions): Promise<EvolveSummary> {

@@ -105,19 +105,17 @@ export function buildGalleryRun(archive: Archive, spec: GallerySpec, options: Bu
     .sort((a, b) => a.generation - b.generation || a.index - b.index)
     .map((c) => galleryCreature(c, ref, featured.get(c.id)?.join(', ') ?? null));
 
-  const params = run.params;
-  if (params === null || typeof params !== 'object' || Array.isArray(params)) throw new GalleryError(`run ${run.id}: its params are not an object`);
-  const p = params as { population?: unknown; generations?: unknown };
+  const p = run.params;
   return {
     title: spec.title?.trim() || `${run.preset}, seed ${run.seed}`,
     description:
       spec.description?.trim() ||
-      `Run ${run.id} of preset ${run.preset} (population ${String(p.population)}, ${String(p.generations)} generations bred), ` +
+      `Run ${run.id} of preset ${run.preset} (population ${p.population}, ${p.generations} generations bred), ` +
         `generations 0–${last}: the best creature of each generation and the ${top} best distinct scores of generation ${last}, with their ancestors.`,
     source: { runId: run.id, status: run.status, createdAt: run.createdAt, creatures: archive.countCreatures(run.id) },
     preset: run.preset,
     seed: run.seed,
-    params: params as Record<string, unknown>,
+    params: p,
     generations: stats.map((s) => ({
       generation: s.generation,
       evaluated: s.evaluated,

@@ -11,7 +11,6 @@ import { mkdirSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import type { Archive } from './archive.ts';
 import { Pedigree, effectiveNumber } from '../shared/genealogy.ts';
-import { evolutionParamsSchema } from '../shared/evolution.ts';
 
 interface Series {
   x: number[];
@@ -93,7 +92,7 @@ async function rasterize(svgs: { file: string; svg: string }[]): Promise<void> {
 export async function writeReport(archive: Archive, runId: number, outDir: string, opts: { generation?: number; png?: boolean } = {}) {
   const run = archive.getRun(runId);
   if (!run) throw new Error(`no run ${runId}`);
-  const params = evolutionParamsSchema.parse(run.params);
+  const { params } = run;
   const stats = archive.generationStats(runId).filter((s) => s.complete);
   if (stats.length === 0) throw new Error(`run ${runId} has no complete generation yet`);
   const pedigree = new Pedigree(archive.pedigree(runId));

@@ -11,7 +11,8 @@ import type { Evaluator } from './evaluator.ts';
 import { evolve, type Progress } from './evolve.ts';
 import type { Kernel } from '../shared/kernel.ts';
 import { type CreateRunRequest, MAX_RUN_CREATURES } from '../shared/api.ts';
-import { type EvolutionParams, presetParams } from '../shared/evolution.ts';
+import { type EvolutionParams, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
+import { withApiFields } from '../shared/run-params.ts';
 
 export type RunEventName = 'status' | 'progress' | 'generation';
 
@@ -46,33 +47,12 @@ const SETTLE_MS = 10_000;
 
 /** Turns a validated POST /api/runs body into the run's full parameter set; throws an 'invalid' DomainError naming the field when they do not fit together. */
 export function paramsFromRequest(r: CreateRunRequest): EvolutionParams {
-  const world = r.world ?? 'metric';
-  const base = presetParams(r.preset, {}, world);
-  const o: Partial<EvolutionParams> = {};
-  if (r.population !== undefined) o.population = r.population;
-  if (r.generations !== undefined) o.generations = r.generations;
-  if (r.elite !== undefined) o.elite = r.elite;
-  if (r.minScore !== undefined) o.minScore = r.minScore;
-  const sim = { ...base.sim };
-  if (r.maxMotorForce !== undefined) sim.maxMotorForce = r.maxMotorForce;
-  if (r.dt !== undefined) sim.dt = r.dt;
-  if (r.rapierBuild !== undefined) sim.rapierBuild = r.rapierBuild;
-  const fitness = { ...base.fitness };
-  if (r.baseSeconds !== undefined) fitness.baseSeconds = r.baseSeconds;
-  if (r.fitnessVariant !== undefined) fitness.variant = r.fitnessVariant;
-  if (r.mustEndUpright !== undefined) fitness.mustEndUpright = r.mustEndUpright;
-  const selection = { ...base.selection };
-  if (r.selection !== undefined) selection.kind = r.selection;
-  if (r.t0 !== undefined) selection.t0 = r.t0;
-  if (r.c !== undefined) selection.c = r.c;
-  const operators = { ...base.operators };
-  if (r.grafting !== undefined) operators.grafting = r.grafting;
+  const base = presetParams(r.preset, {}, r.world ?? 'metric');
   // The request schema checks the fields given; the preset fills in the rest,
-  // so the combination is checked again here (e.g. elite from the preset ≥ population given).
-  const merged = { ...o, sim, fitness, selection, operators };
+  // so the combination is checked here (e.g. elite from the preset ≥ population given).
   let params: EvolutionParams;
   try {
-    params = presetParams(r.preset, merged, world);
+    params = evolutionParamsSchema.parse(withApiFields(base, r));
   } catch (e) {
     if (!(e instanceof z.ZodError)) throw e;
     const issue = e.issues[0];

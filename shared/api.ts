@@ -5,10 +5,10 @@
  */
 import { z } from 'zod';
 import { GAIT_CLASSES } from './gait.ts';
-import { PRESET_NAMES } from './evolution.ts';
-import { FITNESS_VARIANTS, RAPIER_BUILDS, evaluationParamsSchema } from './params.ts';
+import { PRESET_NAMES, evolutionParamsSchema } from './evolution.ts';
+import { evaluationParamsSchema } from './params.ts';
 import { genomeSchema } from './genome.ts';
-import { WORLD_NAMES } from './worlds.ts';
+import { RUN_STATUSES, SEED_RANGE, WORLD_NAMES, apiShape } from './run-params.ts';
 
 const int = z.number().int();
 
@@ -16,37 +16,22 @@ const int = z.number().int();
 export const MAX_RUN_CREATURES = 1_000_000;
 
 /**
- * POST /api/runs: a preset plus flat overrides. Bounds keep one request from
- * exhausting the machine (population × generations is capped too).
+ * POST /api/runs: a preset plus flat overrides of its parameters (API_FIELDS
+ * in shared/run-params.ts: each field's bounds are its parameter's, tightened
+ * where one request could otherwise occupy the machine). Whether the fields
+ * fit together (elite < population) is checked on the merged parameters.
  */
 export const createRunSchema = z
   .object({
     preset: z.enum(PRESET_NAMES),
     /** The world the preset runs in (shared/worlds.ts); absent: metric. */
     world: z.enum(WORLD_NAMES).optional(),
-    seed: int.min(0).max(2 ** 31 - 1).optional(),
-    population: int.min(2).max(5000).optional(),
-    generations: int.min(1).max(1000).optional(),
-    elite: int.min(0).max(4999).optional(),
-    minScore: z.number().finite().min(-1e6).max(1e6).nullable().optional(),
-    maxMotorForce: z.number().finite().positive().max(1e5).optional(),
-    dt: z.number().finite().min(1 / 1000).max(1 / 30).optional(),
-    baseSeconds: z.number().finite().positive().max(120).optional(),
-    fitnessVariant: z.enum(FITNESS_VARIANTS).optional(),
-    mustEndUpright: z.boolean().optional(),
-    rapierBuild: z.enum(RAPIER_BUILDS).optional(),
-    selection: z.enum(['sds', 'fixed-temperature']).optional(),
-    t0: z.number().finite().positive().max(1e6).optional(),
-    c: z.number().finite().min(0).max(1e3).optional(),
-    grafting: z.number().finite().min(0).max(100).optional(),
+    seed: int.min(SEED_RANGE.min).max(SEED_RANGE.max).optional(),
+    ...apiShape(),
   })
   .strict()
   .superRefine((r, ctx) => {
-    const n = r.population ?? 0;
-    if (r.elite !== undefined && r.population !== undefined && r.elite >= r.population) {
-      ctx.addIssue({ code: 'custom', path: ['elite'], message: 'elite must be smaller than population' });
-    }
-    if (n * (r.generations ?? 0) > MAX_RUN_CREATURES) {
+    if ((r.population ?? 0) * (r.generations ?? 0) > MAX_RUN_CREATURES) {
       ctx.addIssue({ code: 'custom', path: ['generations'], message: 'population × generations must not exceed 1,000,000' });
     }
   });
@@ -68,7 +53,7 @@ export const progressEventSchema = z.object({
 });
 export type ProgressEvent = z.infer<typeof progressEventSchema>;
 
-export const RUN_STATUSES = ['running', 'paused', 'stopped', 'finished', 'failed'] as const;
+export { RUN_STATUSES };
 export const runStatusSchema = z.enum(RUN_STATUSES);
 
 export const runSchema = z.object({
@@ -83,7 +68,7 @@ export const runSchema = z.object({
   createdAt: z.string(),
   updatedAt: z.string(),
   note: z.string().nullable(),
-  params: z.unknown(),
+  params: evolutionParamsSchema,
   /** Evolving in the server right now (GET /api/runs/:id only). */
   active: z.boolean().optional(),
   /** The last progress event of an active run, null when none (GET /api/runs/:id only). */

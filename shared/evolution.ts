@@ -5,89 +5,32 @@
  * and parameters, never on worker count or timing.
  */
 import { z } from 'zod';
-import { type Genome, type LimbType, LIMB_TYPES } from './genome.ts';
-import { type EvaluationParams, DEFAULT_FITNESS_PARAMS, DEFAULT_SIM_PARAMS, fitnessParamsSchema, simParamsSchema } from './params.ts';
+import type { Genome } from './genome.ts';
+import { type EvaluationParams, DEFAULT_FITNESS_PARAMS, DEFAULT_SIM_PARAMS } from './params.ts';
+import { EVOLUTION_PARAMS, type Fields, type Node, defaultsOf, schemaOf } from './run-params.ts';
 import { Rng } from './rng.ts';
 import type { KernelMath } from './kernel.ts';
 import { type GenomePriors, randomGenome } from './random-genome.ts';
-import { WORLD_NAMES, WORLDS, type WorldName, worldPriors } from './worlds.ts';
+import { WORLDS, type WorldName, worldPriors } from './worlds.ts';
 import { DEFAULT_MUTATION, OPERATORS, type Operator, applyOperator, lightMutation, sizeLimitsFromPriors } from './operators.ts';
 import { Sampler } from './selection.ts';
 import { develop } from './develop.ts';
 import { checkQuality } from './quality.ts';
 
-const weight = z.number().finite().min(0).max(1000);
-/** A box-side range in metres, within what the quality checks accept. */
-const sideRange = z
-  .tuple([z.number().finite().min(0.01).max(8), z.number().finite().min(0.01).max(8)])
-  .refine(([lo, hi]) => lo <= hi, { message: 'the smallest side must not exceed the largest' });
-/** One range for every side, or one per side (x, y, z). */
-const sizeLimit = z.union([sideRange, z.tuple([sideRange, sideRange, sideRange])]);
-
-export const evolutionParamsSchema = z
-  .object({
-    population: z.number().int().min(2).max(100_000),
-    elite: z.number().int().min(0).max(100_000),
-    generations: z.number().int().min(1).max(100_000),
-    /** Generation 0 keeps drawing random creatures until `population` of them score at least this; null: no screening. */
-    minScore: z.number().finite().nullable(),
-    /** Safety cap on generation-0 tries. */
-    maxScreeningTries: z.number().int().min(1).max(100_000_000),
-    /**
-     * Screening only: stop a try early once its head has stayed below the threshold this long
-     * with its score still under minScore. Off (null) by default: it wrongly rejects 3–9% of
-     * creatures that would pass (docs/PERFORMANCE.md).
-     */
-    screeningEarlyStopSeconds: z.number().finite().positive().max(600).nullable(),
-    selection: z
-      .object({ kind: z.enum(['sds', 'fixed-temperature']), t0: z.number().finite().positive(), c: z.number().finite().min(0) })
-      .strict(),
-    operators: z.object({ crossover: weight, picking: weight, 'mutate-a': weight, 'mutate-b': weight, grafting: weight }).strict(),
-    mutation: z
-      .object({
-        geneRate: z.number().min(0).max(1),
-        fieldRate: z.number().min(0).max(1),
-        sizeStep: z.number().min(0).max(2),
-        angleStep: z.number().min(0).max(Math.PI),
-        weightStep: z.number().min(0).max(10),
-        geneCountRate: z.number().min(0).max(1),
-        lightScale: z.number().min(0).max(1),
-        sizeLimits: z
-          .object(Object.fromEntries(LIMB_TYPES.map((t) => [t, sizeLimit])) as Record<LimbType, typeof sizeLimit>)
-          .strict()
-          .optional(),
-      })
-      .strict(),
-    /** A child that fails the quality checks is bred again from the same parents this many times, then from new parents [code: 10]. */
-    qualityRetries: z.number().int().min(1).max(1000),
-    sim: simParamsSchema,
-    fitness: fitnessParamsSchema,
-    /**
-     * Whose world the creatures are born into: its genome priors (box sizes). The world's
-     * physics and scoring are written out in `sim` and `fitness` (shared/worlds.ts). Absent:
-     * the metric world, as every run stored before worlds existed.
-     */
-    world: z.enum(WORLD_NAMES).optional(),
-  })
-  .strict()
-  .superRefine((p, ctx) => {
-    if (p.elite >= p.population) ctx.addIssue({ code: 'custom', path: ['elite'], message: 'elite must be smaller than population' });
-    const w = Object.values(p.operators).reduce((a, b) => a + b, 0);
-    if (!(w > 0)) ctx.addIssue({ code: 'custom', path: ['operators'], message: 'at least one operator needs a positive weight' });
-  });
+/**
+ * A run's parameters (shared/run-params.ts), and the one rule across them:
+ * the elite must leave room for bred children, and some operator must breed.
+ */
+export const evolutionParamsSchema = schemaOf(EVOLUTION_PARAMS).superRefine((p, ctx) => {
+  if (p.elite >= p.population) ctx.addIssue({ code: 'custom', path: ['elite'], message: 'elite must be smaller than population' });
+  const w = Object.values(p.operators).reduce((a, b) => a + b, 0);
+  if (!(w > 0)) ctx.addIssue({ code: 'custom', path: ['operators'], message: 'at least one operator needs a positive weight' });
+});
 export type EvolutionParams = z.infer<typeof evolutionParamsSchema>;
 
 export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
-  population: 1000,
-  elite: 25, // [paper]
-  generations: 100,
-  minScore: null,
-  maxScreeningTries: 2_000_000,
-  screeningEarlyStopSeconds: null,
-  selection: { kind: 'sds', t0: 1, c: 0.2 }, // [choice]: the paper tuned T_0 by trial and error
-  operators: { crossover: 1, picking: 1, 'mutate-a': 1, 'mutate-b': 1, grafting: 0 }, // [code]: uniform over four, grafting off
+  ...defaultsOf(EVOLUTION_PARAMS),
   mutation: { ...DEFAULT_MUTATION },
-  qualityRetries: 10,
   sim: { ...DEFAULT_SIM_PARAMS },
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
@@ -224,31 +167,21 @@ export function applySettings(params: EvolutionParams, settings: readonly string
       value = raw;
     }
     let node = out;
-    let shape: Record<string, z.ZodType> | undefined = evolutionParamsSchema.shape;
+    let fields: Fields | undefined = EVOLUTION_PARAMS.fields;
     for (const [i, key] of path.entries()) {
-      // a parameter the schema knows may be set even when the run leaves it out (an optional one)
-      const known = Object.hasOwn(node, key) || (shape !== undefined && Object.hasOwn(shape, key));
+      // a parameter of the table may be set even when the run leaves it out (an optional one)
+      const known = Object.hasOwn(node, key) || (fields !== undefined && Object.hasOwn(fields, key));
       if (!known) throw new Error(`--set ${path.join('.')}: no parameter ${JSON.stringify(path.slice(0, i + 1).join('.'))}`);
       if (i === path.length - 1) node[key] = value;
       else {
         if (node[key] === undefined || node[key] === null) node[key] = {};
         node = node[key] as Record<string, unknown>;
-        shape = objectShape(shape?.[key]);
+        const n: Node | undefined = fields?.[key];
+        fields = n?.kind === 'group' ? n.fields : undefined;
       }
     }
   }
   return evolutionParamsSchema.parse(out);
-}
-
-/** The fields of an object schema, through optional and nullable wrappers. */
-function objectShape(t: z.ZodType | undefined): Record<string, z.ZodType> | undefined {
-  let u: unknown = t;
-  for (let i = 0; i < 4 && u; i++) {
-    if (u instanceof z.ZodObject) return u.shape as Record<string, z.ZodType>;
-    if (u instanceof z.ZodOptional || u instanceof z.ZodNullable) u = u.unwrap();
-    else return undefined;
-  }
-  return undefined;
 }
 
 export function evaluationParamsFor(p: EvolutionParams, generation: number): EvaluationParams {

@@ -89,8 +89,8 @@ export const galleryRunSchema = z
       .strict(),
     preset: z.string().min(1),
     seed: int,
-    /** The run's parameters exactly as archived: imported unchanged, so replays are bit-identical. */
-    params: z.record(z.string(), z.unknown()),
+    /** The run's parameters as archived (the schema copies them unchanged), so replays are bit-identical; ones this version cannot read are refused. */
+    params: evolutionParamsSchema,
     generations: z.array(galleryGenerationSchema),
     screening: galleryScreeningSchema.nullable(),
     /** Featured creatures and their ancestry closure, any order (import sorts them by generation). */
@@ -98,12 +98,6 @@ export const galleryRunSchema = z
   })
   .strict()
   .superRefine((run, ctx) => {
-    // the app must be able to replay the run: its parameters must be ones this version reads
-    const p = evolutionParamsSchema.safeParse(run.params);
-    if (!p.success) {
-      const i = p.error.issues[0];
-      ctx.addIssue({ code: 'custom', path: ['params', ...i.path.map(String)], message: i.message });
-    }
     const at = new Map<string, number>();
     run.creatures.forEach((c, i) => {
       const key = refKey(c);

@@ -19,31 +19,15 @@ import {
   q4,
 } from './genome.ts';
 import type { Rng } from './rng.ts';
+import type { EvolutionParams } from './evolution.ts';
+import { EVOLUTION_PARAMS, defaultsOf } from './run-params.ts';
 import { type GenomePriors, DEFAULT_PRIORS, randomConnection, randomGene } from './random-genome.ts';
 
 export const OPERATORS = ['crossover', 'picking', 'mutate-a', 'mutate-b', 'grafting'] as const;
 export type Operator = (typeof OPERATORS)[number];
 
-export interface MutationParams {
-  /** Chance that each gene is perturbed by a mutation. */
-  readonly geneRate: number;
-  /** Chance of each kind of change within a perturbed gene. */
-  readonly fieldRate: number;
-  /** Relative size change, angle change (rad), weight and threshold changes. */
-  readonly sizeStep: number;
-  readonly angleStep: number;
-  readonly weightStep: number;
-  /** Chance that a mutation adds or removes a gene (within the genome size limits). */
-  readonly geneCountRate: number;
-  /** The light mutation of every child: one field, this fraction of the steps above. */
-  readonly lightScale: number;
-  /**
-   * Per-type bounds (m) on every box side under mutation: the paper's genes stay
-   * "within predefined limits". Absent (runs stored before it existed): 0.01..3 m
-   * for every type, which let evolution grow 12 m stilt towers that win by toppling.
-   */
-  readonly sizeLimits?: Readonly<Record<LimbType, SizeLimit>>;
-}
+/** Mutation's rates and steps (shared/run-params.ts, `mutation.*`). */
+export type MutationParams = Readonly<EvolutionParams['mutation']>;
 
 /** Bounds (m) on a box's sides: one range for all three, or one per side (x, y, z). */
 export type SideRange = [number, number];
@@ -79,13 +63,7 @@ export function sizeLimitsFromPriors(p: GenomePriors): Record<LimbType, SizeLimi
 }
 
 export const DEFAULT_MUTATION: MutationParams = Object.freeze({
-  geneRate: 0.5,
-  fieldRate: 0.25,
-  sizeStep: 0.2,
-  angleStep: 0.4,
-  weightStep: 0.5,
-  geneCountRate: 0.1,
-  lightScale: 0.25,
+  ...(defaultsOf(EVOLUTION_PARAMS.fields.mutation) as Omit<MutationParams, 'sizeLimits'>),
   sizeLimits: sizeLimitsFromPriors(DEFAULT_PRIORS),
 });
 

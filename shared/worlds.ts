@@ -12,8 +12,9 @@
  */
 import { type EvaluationParams, type FitnessParams, type SimParams, evaluationParams } from './params.ts';
 import { type GenomePriors, DEFAULT_PRIORS } from './random-genome.ts';
+import { WORLD_NAMES, type WorldName } from './run-params.ts';
 
-export const WORLD_NAMES = ['metric', 'authors'] as const;
+export { WORLD_NAMES, type WorldName };
 /** The authors' own step [code]: what the ODE oracle always uses. */
 export const AUTHORS_DT = 1 / 1000;
 /**
@@ -24,7 +25,6 @@ export const AUTHORS_DT = 1 / 1000;
 export function oracleParams(p: EvaluationParams): EvaluationParams {
   return { ...p, sim: { ...p.sim, dt: AUTHORS_DT } };
 }
-export type WorldName = (typeof WORLD_NAMES)[number];
 
 export interface World {
   readonly description: string;
@@ -89,6 +89,6 @@ export function worldEvaluationParams(
 
 export function parseWorldName(value: string | undefined): WorldName {
   const name = value ?? 'metric';
-  if (!(WORLD_NAMES as readonly string[]).includes(name)) throw new Error(`unknown world "${name}" (one of ${WORLD_NAMES.join(', ')})`);
+  if (!Object.hasOwn(WORLDS, name)) throw new Error(`unknown world "${name}" (one of ${WORLD_NAMES.join(', ')})`);
   return name as WorldName;
 }

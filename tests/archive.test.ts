@@ -14,6 +14,9 @@ import type { Kernel } from '../shared/kernel.ts';
 import { mean, sd } from '../shared/selection.ts';
 import { sampleCreature, writerCreature, WRITER_PER_GENERATION } from './fixtures/archive-creatures.ts';
 import { quadruped } from './helpers/genomes.ts';
+import { presetParams } from '../shared/evolution.ts';
+
+const QUICK = presetParams('quick');
 
 const ROOT = join(__dirname, '..');
 const WRITER = join(__dirname, 'fixtures/archive-writer.ts');
@@ -46,7 +49,7 @@ describe('archive', () => {
   it('round-trips every field of runs and creatures, to the bit', () => {
     const path = join(dir, 'nested/dirs/roundtrip.db'); // parent folders are created
     withArchive((a) => {
-      const params = { population: 8, nested: { list: [1, 2.5, null], s: 'x' } };
+      const params = presetParams('quick', { population: 8, minScore: 0.1 + 0.2 });
       const run = a.createRun({ preset: 'quick', seed: 42, params });
       expect(run).toMatchObject({ preset: 'quick', seed: 42, params, status: 'running', generation: -1, note: null });
       expect(Date.parse(run.createdAt)).not.toBeNaN();
@@ -71,8 +74,8 @@ describe('archive', () => {
 
   it('keeps run statuses and notes, and lists runs newest first', () => {
     withArchive((a) => {
-      const r1 = a.createRun({ preset: 'a', seed: 1, params: {} });
-      const r2 = a.createRun({ preset: 'b', seed: 2, params: [] });
+      const r1 = a.createRun({ preset: 'a', seed: 1, params: QUICK });
+      const r2 = a.createRun({ preset: 'b', seed: 2, params: QUICK });
       a.setRunStatus(r1.id, 'failed', 'worker crashed');
       a.setRunStatus(r1.id, 'paused'); // an omitted note is kept
       expect(a.getRun(r1.id)).toMatchObject({ status: 'paused', note: 'worker crashed' });
@@ -84,16 +87,29 @@ describe('archive', () => {
     });
   });
 
+  it('hands out typed parameters, parsed once as they leave it, and names a run whose stored ones are corrupt', () => {
+    const path = dbPath();
+    let id = 0;
+    withArchive((a) => {
+      id = a.createRun({ preset: 'quick', seed: 1, params: QUICK }).id;
+      expect(a.getRun(id)!.params).toStrictEqual(QUICK);
+    }, path);
+    const raw = new Database(path);
+    raw.prepare('UPDATE runs SET params = ? WHERE id = ?').run(JSON.stringify({ ...QUICK, population: 1 }), id);
+    raw.close();
+    withArchive((a) => expect(() => a.getRun(id)).toThrow(new RegExp(`run ${id}'s parameters are corrupt: population`)), path);
+  });
+
   it('inserts idempotently on (run, generation, index), and the key is unique in the schema', () => {
     const path = dbPath();
     withArchive((a) => {
-      const run = a.createRun({ preset: 'p', seed: 1, params: null });
+      const run = a.createRun({ preset: 'p', seed: 1, params: QUICK });
       const id = a.insertCreature(cheap(run.id, 0, 0, { fitness: 1 }));
       expect(a.insertCreature(cheap(run.id, 0, 0, { fitness: 1 }))).toBe(id);
       expect(a.insertCreature(cheap(run.id, 0, 0, { fitness: 2, operator: 'other' }))).toBe(id); // changes nothing
       expect(a.countCreatures(run.id)).toBe(1);
       expect(a.getCreature(id)).toMatchObject({ fitness: 1, operator: 'random' });
-      const other = a.createRun({ preset: 'p', seed: 2, params: null });
+      const other = a.createRun({ preset: 'p', seed: 2, params: QUICK });
       expect(a.insertCreature(cheap(other.id, 0, 0))).not.toBe(id); // the key includes the run
     }, path);
     const raw = new Database(path);
@@ -105,8 +121,8 @@ describe('archive', () => {
 
   it('rejects creatures of unknown runs, bad parents and non-finite numbers, writing nothing', () => {
     withArchive((a) => {
-      const run = a.createRun({ preset: 'p', seed: 1, params: null });
-      const other = a.createRun({ preset: 'p', seed: 2, params: null });
+      const run = a.createRun({ preset: 'p', seed: 1, params: QUICK });
+      const other = a.createRun({ preset: 'p', seed: 2, params: QUICK });
       const p0 = a.insertCreature(cheap(run.id, 0, 0));
       const q0 = a.insertCreature(cheap(other.id, 0, 0));
       expect(() => a.insertCreature(cheap(99, 0, 0))).toThrow(/no run 99/);
@@ -123,7 +139,7 @@ describe('archive', () => {
 
   it('orders creatures by index within a generation and by (generation, index) across the run', () => {
     withArchive((a) => {
-      const run = a.createRun({ preset: 'p', seed: 1, params: null });
+      const run = a.createRun({ preset: 'p', seed: 1, params: QUICK });
       // inserted out of order, and across several iteration pages
       const keys: [number, number][] = [];
       for (let g = 2; g >= 0; g--) for (let i = 0; i < 200; i++) keys.push([g, (i * 73) % 200]);
@@ -152,7 +168,7 @@ describe('archive', () => {
 
   it('pages creatures with filters, sorting and stable ties', () => {
     withArchive((a) => {
-      const run = a.createRun({ preset: 'p', seed: 1, params: null });
+      const run = a.createRun({ preset: 'p', seed: 1, params: QUICK });
       const fit = [0.5, 2, 1, 2, 0, 3];
       for (let g = 0; g < 2; g++) fit.forEach((f, i) => a.insertCreature(cheap(run.id, g, i, { fitness: f + g })));
       const at = (q: Parameters<Archive['queryCreatures']>[1]) => a.queryCreatures(run.id, q).map((c) => `${c.generation}:${c.index}`);
@@ -176,7 +192,7 @@ describe('archive', () => {
 
   it('upserts generation statistics', () => {
     withArchive((a) => {
-      const run = a.createRun({ preset: 'p', seed: 1, params: null });
+      const run = a.createRun({ preset: 'p', seed: 1, params: QUICK });
       const best = a.insertCreature(cheap(run.id, 0, 0));
       const base = {
         runId: run.id,
@@ -206,7 +222,7 @@ describe('archive', () => {
 
   it('keeps screening aggregates idempotently, grouped with creatures in one transaction', () => {
     withArchive((a) => {
-      const run = a.createRun({ preset: 'p', seed: 1, params: null });
+      const run = a.createRun({ preset: 'p', seed: 1, params: QUICK });
       const scores = [0.3, 0.1, 0.7, 0, 0.25, 0.9];
       const flagged = [false, false, true, false, false, false];
       scores.forEach((f, t) => a.addScreeningTry(run.id, t, f, flagged[t]));
@@ -239,7 +255,7 @@ describe('archive', () => {
 
   it('deletes a run with its creatures, statistics and screening', () => {
     withArchive((a) => {
-      const run = a.createRun({ preset: 'p', seed: 1, params: null });
+      const run = a.createRun({ preset: 'p', seed: 1, params: QUICK });
       const c0 = a.insertCreature(cheap(run.id, 0, 0));
       a.insertCreature(cheap(run.id, 1, 0, { parentA: c0 }));
       a.putGenerationStats({ runId: run.id, generation: 0, evaluated: 1, mean: 0, sd: 0, best: 0, bestCreatureId: c0, beta: null, screeningTries: null, screeningMean: null, screeningSd: null, complete: true });
@@ -252,7 +268,7 @@ describe('archive', () => {
 
   it('applies migrations once, re-opens fine, and refuses a newer schema', () => {
     const path = dbPath();
-    withArchive((a) => a.createRun({ preset: 'p', seed: 1, params: null }), path);
+    withArchive((a) => a.createRun({ preset: 'p', seed: 1, params: QUICK }), path);
     const applied = () => {
       const raw = new Database(path, { readonly: true });
       const rows = raw.prepare('SELECT version, applied_at FROM schema_migrations ORDER BY version').all();
@@ -273,7 +289,7 @@ describe('archive', () => {
   it('reports a corrupted row naming the creature', () => {
     const path = dbPath();
     const id = withArchive((a) => {
-      const run = a.createRun({ preset: 'p', seed: 1, params: null });
+      const run = a.createRun({ preset: 'p', seed: 1, params: QUICK });
       a.insertCreature(cheap(run.id, 0, 0));
       return a.insertCreature(cheap(run.id, 0, 1));
     }, path);
@@ -313,7 +329,7 @@ describe('archive', () => {
   it('stores at most 1 KB per creature on average (500 realistic creatures)', () => {
     const path = dbPath();
     withArchive((a) => {
-      const run = a.createRun({ preset: 'quick', seed: 1, params: { population: 50 } });
+      const run = a.createRun({ preset: 'quick', seed: 1, params: presetParams('quick', { population: 50 }) });
       const ids: number[] = [];
       for (let i = 0; i < 500; i++) {
         const c = sampleCreature(kernel, run.id, i, 50);

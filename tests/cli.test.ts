@@ -130,7 +130,7 @@ describe('a command writing into a pipe its reader has closed (| head)', () => {
     const db = join(mkdtempSync(join(tmpdir(), 'upright-cli-')), 'export.db');
     const kernel = await loadNodeKernel();
     const a = Archive.open(db);
-    const r = a.createRun({ preset: 'quick', seed: 1, params: null });
+    const r = a.createRun({ preset: 'quick', seed: 1, params: presetParams('quick') });
     a.transaction(() => {
       for (let i = 0; i < 400; i++) a.insertCreature(sampleCreature(kernel, r.id, i));
     });

@@ -8,6 +8,7 @@ import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { GenerationStatsDto, RunDto } from '../shared/api.ts';
 import type { PedigreeGraphDto } from '../shared/genealogy-api.ts';
+import { presetParams } from '../shared/evolution.ts';
 import { type StaticServer, bundleForBrowser, chromiumAvailable, collectPageErrors, launchChromium, serveStatic } from './helpers/browser.ts';
 
 const ENTRY = fileURLToPath(new URL('./browser/parts-entry.ts', import.meta.url));
@@ -59,7 +60,7 @@ describe.skipIf(SKIP)('dashboard and genealogy parts', () => {
   it('the runs list counts generations done of 0–G, as the run\'s progress line does', async () => {
     const run = (over: Partial<RunDto>): RunDto => ({
       id: 1, preset: 'quick', seed: 1, status: 'running', generation: 0, createdAt: '2026-01-01T00:00:00Z', updatedAt: '2026-01-01T00:00:00Z', note: null,
-      params: { population: 12, generations: 3 }, ...over,
+      params: presetParams('quick'), ...over,
     });
     const cells = await page.evaluate((runs) => {
       const el = document.createElement('div');
@@ -68,7 +69,7 @@ describe.skipIf(SKIP)('dashboard and genealogy parts', () => {
     }, [
       run({ id: 3, generation: 0, generationsDone: 0 }), // generation 0 under way: once "0 / 3"
       run({ id: 2, generation: 2, generationsDone: 2, status: 'paused' }),
-      run({ id: 1, status: 'finished', generation: 10, generationsDone: 11, params: { population: 12, generations: 10 } }), // once "10 / 10"
+      run({ id: 1, status: 'finished', generation: 10, generationsDone: 11, params: presetParams('quick', { generations: 10 }) }), // once "10 / 10"
     ]);
     expect(cells).toEqual([
       ['0 / 4', '0 of 4 generations done (0–3)'],

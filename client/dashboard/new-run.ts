@@ -5,20 +5,18 @@
  * them here first, then the server again.
  */
 import { type CreateRunRequest, createRunSchema } from '../../shared/api.ts';
-import { type EvolutionParams, PRESETS, PRESET_NAMES, type PresetName, presetParams } from '../../shared/evolution.ts';
-import { FITNESS_VARIANTS, RAPIER_BUILDS } from '../../shared/params.ts';
+import { type EvolutionParams, PRESETS, PRESET_NAMES, type PresetName, evolutionParamsSchema, presetParams } from '../../shared/evolution.ts';
+import { API_FIELDS, type ApiField, type ApiFieldName, type Row, SEED_RANGE, apiBounds, rowAt, valueAt, withApiFields } from '../../shared/run-params.ts';
 import { WORLDS, WORLD_NAMES, type WorldName } from '../../shared/worlds.ts';
 import { ApiError, createRun } from './api.ts';
 import { h } from './dom.ts';
 import type { RunDto } from '../../shared/api.ts';
 
-type Key = Exclude<keyof CreateRunRequest, 'preset' | 'seed' | 'world'>;
-
 interface Field {
-  key: Key;
+  key: ApiFieldName;
   label: string;
   hint: string;
-  group: 'population' | 'simulation' | 'selection';
+  group: ApiField['section'];
   /** The preset's value of this override. */
   value: (p: EvolutionParams) => number | string | null;
   options?: readonly string[];
@@ -27,33 +25,31 @@ interface Field {
   nullable?: boolean;
   /** A yes/no choice sent as a boolean. */
   boolean?: boolean;
+  min?: number;
+  max?: number;
 }
 
-export const FIELDS: readonly Field[] = [
-  { key: 'population', label: 'population', hint: 'creatures per generation', group: 'population', value: (p) => p.population, int: true },
-  { key: 'generations', label: 'generations', hint: 'generations bred after generation 0', group: 'population', value: (p) => p.generations, int: true },
-  { key: 'elite', label: 'elite', hint: 'best creatures copied unchanged into the next generation', group: 'population', value: (p) => p.elite, int: true },
-  { key: 'minScore', label: 'screening f_min', hint: 'generation 0 keeps drawing random creatures until this many score at least f_min; blank: no screening', group: 'population', value: (p) => p.minScore, nullable: true },
-  { key: 'baseSeconds', label: 'evaluation (s)', hint: 'simulated seconds per evaluation in generation 0 (later generations add more)', group: 'simulation', value: (p) => p.fitness.baseSeconds },
-  { key: 'dt', label: 'timestep (s)', hint: 'physics timestep', group: 'simulation', value: (p) => p.sim.dt },
-  { key: 'maxMotorForce', label: 'max motor torque', hint: 'hinge motor torque cap, N·m', group: 'simulation', value: (p) => p.sim.maxMotorForce },
-  { key: 'rapierBuild', label: 'Rapier build', hint: 'which physics build simulates', group: 'simulation', value: (p) => p.sim.rapierBuild, options: RAPIER_BUILDS },
-  { key: 'fitnessVariant', label: 'fitness', hint: "the paper's score, or the authors' code's", group: 'simulation', value: (p) => p.fitness.variant, options: FITNESS_VARIANTS },
-  { key: 'mustEndUpright', label: 'falls score 0', hint: 'a creature whose head ends below the threshold scores 0 (our extension; off in the paper presets)', group: 'simulation', value: (p) => (p.fitness.mustEndUpright ? 'yes' : 'no'), options: ['no', 'yes'], boolean: true },
-  { key: 'selection', label: 'selection', hint: 'Boltzmann temperature: SDS schedule or fixed', group: 'selection', value: (p) => p.selection.kind, options: ['sds', 'fixed-temperature'] },
-  { key: 't0', label: 'T₀', hint: 'initial temperature', group: 'selection', value: (p) => p.selection.t0 },
-  { key: 'c', label: 'c', hint: 'SDS cooling coefficient', group: 'selection', value: (p) => p.selection.c },
-  { key: 'grafting', label: 'grafting weight', hint: 'relative weight of the grafting operator (0: off)', group: 'selection', value: (p) => p.operators.grafting },
-];
+/** The form's rows: the API's flat fields, with their parameter's label, help and bounds (shared/run-params.ts). */
+export const FIELDS: readonly Field[] = API_FIELDS.map((f) => {
+  const r: Row = rowAt(f.path)!;
+  const b = apiBounds(f);
+  const raw = (p: EvolutionParams) => valueAt(p, f.path) as number | string | boolean | null | undefined;
+  return {
+    key: f.field,
+    label: r.label,
+    hint: r.help,
+    group: f.section,
+    ...(r.type === 'boolean'
+      ? { value: (p: EvolutionParams) => (raw(p) ? 'yes' : 'no'), options: ['no', 'yes'], boolean: true }
+      : { value: (p: EvolutionParams) => (raw(p) ?? null) as number | string | null, options: r.options }),
+    int: r.type === 'int',
+    nullable: r.nullable,
+    min: b.min ?? b.above,
+    max: b.max,
+  };
+});
 
 const GROUPS = { population: 'Population', simulation: 'Simulation', selection: 'Selection and operators' } as const;
-
-/** min and max of a number field, read from createRunSchema. */
-function bounds(key: Key): { min?: number; max?: number } {
-  let t = (createRunSchema.shape as Record<string, unknown>)[key] as { def: { type: string }; unwrap?: () => unknown; minValue?: number | null; maxValue?: number | null };
-  while (t.unwrap && (t.def.type === 'optional' || t.def.type === 'nullable')) t = t.unwrap() as typeof t;
-  return { min: t.minValue ?? undefined, max: t.maxValue ?? undefined };
-}
 
 const randomSeed = () => Math.floor(Math.random() * 1_000_000);
 
@@ -69,10 +65,10 @@ export function newRunForm(onCreated: (run: RunDto) => void): HTMLFormElement {
     ...WORLD_NAMES.map((w) => h('option', { value: w, selected: w === 'metric' }, w)),
   );
   const description = h('p', { class: 'preset-description', 'data-testid': 'preset-description' });
-  const seed = h('input', { type: 'number', name: 'seed', min: 0, max: 2 ** 31 - 1, step: 1, 'data-testid': 'param-seed', value: randomSeed() });
+  const seed = h('input', { type: 'number', name: 'seed', min: SEED_RANGE.min, max: SEED_RANGE.max, step: 1, 'data-testid': 'param-seed', value: randomSeed() });
   const error = h('p', { class: 'form-error', 'data-testid': 'new-run-error', role: 'alert', hidden: true });
   const submit = h('button', { type: 'submit', class: 'primary', 'data-testid': 'new-run-submit' }, 'Start run');
-  const inputs = new Map<Key, HTMLInputElement | HTMLSelectElement>();
+  const inputs = new Map<ApiFieldName, HTMLInputElement | HTMLSelectElement>();
   const rows = new Map<string, HTMLElement>();
 
   const fieldRow = (f: Field) => {
@@ -80,8 +76,7 @@ export function newRunForm(onCreated: (run: RunDto) => void): HTMLFormElement {
     if (f.options) {
       input = h('select', { name: f.key }, ...f.options.map((o) => h('option', { value: o }, o)));
     } else {
-      const b = bounds(f.key);
-      input = h('input', { type: 'number', name: f.key, step: f.int ? 1 : 'any', min: b.min, max: b.max, placeholder: f.nullable ? 'none' : '' });
+      input = h('input', { type: 'number', name: f.key, step: f.int ? 1 : 'any', min: f.min, max: f.max, placeholder: f.nullable ? 'none' : '' });
     }
     input.setAttribute('data-testid', `param-${f.key}`);
     input.addEventListener('input', () => markChanged(f));
@@ -167,6 +162,14 @@ export function newRunForm(onCreated: (run: RunDto) => void): HTMLFormElement {
       const key = i.code === 'unrecognized_keys' ? i.keys[0] : String(i.path[0] ?? '');
       const label = FIELDS.find((f) => f.key === key)?.label ?? key;
       showError(`${label}: ${i.message.replace(/^Invalid input: /, '')}`, key);
+      return null;
+    }
+    // the fields together with the preset's others, under the run's own rules (elite < population)
+    const merged = evolutionParamsSchema.safeParse(withApiFields(p, checked.data));
+    if (!merged.success) {
+      const i = merged.error.issues[0];
+      const field = FIELDS.find((f) => API_FIELDS.some((a) => a.field === f.key && a.path === i.path.join('.')));
+      showError(`${field?.label ?? i.path.join('.')}: ${i.message}`, field?.key);
       return null;
     }
     return checked.data;

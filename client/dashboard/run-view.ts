@@ -21,30 +21,6 @@ export interface RunView {
   dispose(): void;
 }
 
-interface Planned {
-  population: number;
-  generations: number;
-  elite: number | null;
-  minScore: number | null;
-  baseSeconds: number | null;
-  dt: number | null;
-  selection: string | null;
-}
-
-function planned(params: unknown): Planned {
-  const p = (params ?? {}) as Record<string, any>;
-  const num = (v: unknown) => (typeof v === 'number' ? v : null);
-  return {
-    population: num(p.population) ?? 0,
-    generations: num(p.generations) ?? 0,
-    elite: num(p.elite),
-    minScore: num(p.minScore),
-    baseSeconds: num(p.fitness?.baseSeconds),
-    dt: num(p.sim?.dt),
-    selection: typeof p.selection?.kind === 'string' ? p.selection.kind : null,
-  };
-}
-
 export function runView(id: number, hooks: { onChange(run: RunDto): void }): RunView {
   const el = h('section', { class: 'run-view', 'data-testid': 'run-view', 'data-run-id': id }, h('p', { class: 'muted' }, `loading run ${id}…`));
   let disposed = false;
@@ -67,7 +43,7 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
       return;
     }
     if (disposed) return;
-    const plan = planned(run.params);
+    const plan = run.params;
     const gallery = galleryNoteOf(run.note);
 
     const title = h('h2', {}, `Run #${run.id}`, gallery && ` · ${gallery.title}`);
@@ -101,13 +77,11 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
         ['generations', plan.generations],
         ['elite', plan.elite],
         ['screening f_min', plan.minScore ?? 'none'],
-        ['evaluation', plan.baseSeconds === null ? null : `${plan.baseSeconds} s`],
-        ['timestep', plan.dt === null ? null : `${plan.dt} s`],
-        ['selection', plan.selection],
+        ['evaluation', `${plan.fitness.baseSeconds} s`],
+        ['timestep', `${plan.sim.dt} s`],
+        ['selection', plan.selection.kind],
         ['started', when(run.createdAt)],
-      ] as const)
-        .filter(([, v]) => v !== null)
-        .flatMap(([k, v]) => [h('dt', {}, k), h('dd', {}, String(v))]),
+      ] as const).flatMap(([k, v]) => [h('dt', {}, k), h('dd', {}, String(v))]),
     );
     const paramsJson = h('details', { class: 'params-json' }, h('summary', {}, 'all parameters'), h('pre', {}, JSON.stringify(run.params, null, 2)));
 

@@ -4,18 +4,12 @@ import { galleryNoteOf } from '../../shared/gallery.ts';
 import { fill, h } from './dom.ts';
 import { short } from './format.ts';
 
-const planned = (r: RunDto) => {
-  const p = r.params as { generations?: unknown; population?: unknown } | null;
-  return { generations: typeof p?.generations === 'number' ? p.generations : null, population: typeof p?.population === 'number' ? p.population : null };
-};
-
 /**
  * Generations done of the run's generations 0…G, counted as the run's progress line counts them
  * ("3 of 4 generations done (0–3)" is 3 / 4 here).
  */
-function generationsCell(r: RunDto, last: number | null): HTMLElement {
+function generationsCell(r: RunDto, last: number): HTMLElement {
   const done = r.generationsDone ?? (r.status === 'finished' ? r.generation + 1 : Math.max(r.generation, 0));
-  if (last === null) return h('td', { class: 'num', 'data-testid': 'run-generations' }, String(done));
   return h(
     'td',
     { class: 'num', 'data-testid': 'run-generations', title: `${done} of ${last + 1} generations done (0–${last})` },
@@ -38,7 +32,7 @@ export function renderRunsList(el: HTMLElement, runs: readonly RunDto[], selecte
         'tbody',
         {},
         ...runs.map((r) => {
-          const p = planned(r);
+          const p = r.params;
           const gallery = galleryNoteOf(r.note);
           const row = h(
             'tr',
@@ -54,7 +48,7 @@ export function renderRunsList(el: HTMLElement, runs: readonly RunDto[], selecte
               'td',
               {},
               r.preset,
-              p.population === null ? '' : h('span', { class: 'muted' }, ` · ${p.population}`),
+              h('span', { class: 'muted' }, ` · ${p.population}`),
               gallery && h('div', { class: 'run-title', 'data-testid': 'run-title', title: gallery.description }, gallery.title),
             ),
             h('td', {}, h('span', { class: `badge ${r.status}` }, r.status)),

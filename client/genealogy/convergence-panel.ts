@@ -34,7 +34,7 @@ export function convergencePanel(p: PageContext): Panel {
       draw();
       const last = d.points.at(-1);
       const own = d.points.find((x) => x.id === creature.id);
-      const founders = run && typeof run.params === 'object' && run.params !== null ? (run.params as { population?: number }).population : undefined;
+      const founders = run?.params.population;
       const parts: string[] = [];
       if (last) parts.push(`the best of generation ${last.generation}, #${last.id}, descends from ${last.contributors}${founders ? ` of the ${founders}` : ''} generation-0 creatures, worth ${effective(last.effective)} equal founders`);
       if (own && own !== last) parts.push(`#${creature.id} (best of generation ${own.generation}) from ${own.contributors}, worth ${effective(own.effective)}`);
