@@ -17,7 +17,7 @@ import { type EvaluationParams, type GenerationSchedule, scheduleFor } from '../
 import { develop } from '../shared/develop.ts';
 import { checkQuality } from '../shared/quality.ts';
 import { buildBrain } from '../shared/brain.ts';
-import { limbMasses } from '../shared/simulate.ts';
+import { limbMasses } from '../shared/world.ts';
 import { parseWorldName, worldEvaluationParams } from '../shared/worlds.ts';
 import { loadNodeKernel } from './node-engine.ts';
 

@@ -3,9 +3,8 @@
  * in a Node worker and in the browser's viewer; the viewer reads poses
  * between steps and never changes the world.
  *
- * buildWorld() makes a world with its ground, addCreature() builds a
- * creature's boxes and hinges into a world, and Simulation steps, guards and
- * scores one creature. A Simulation owns a world of its own (what evaluate()
+ * The world is built by shared/world.ts (buildWorld(), addCreature());
+ * Simulation steps, guards and scores one creature. A Simulation owns a world of its own (what evaluate()
  * and the browser use), or shares one with other creatures, kept apart by
  * collision groups (shared/world-batch.ts, as the Node evaluator runs them);
  * each creature's result is the same bits either way.
@@ -17,13 +16,14 @@
  */
 import type { Genome } from './genome.ts';
 import { type EvaluationParams, type GenerationSchedule, type SimParams, scheduleFor } from './params.ts';
-import { type Phenotype, develop, limbBox } from './develop.ts';
+import { type Phenotype, develop } from './develop.ts';
 import { type QualityProblem, checkQuality } from './quality.ts';
 import { buildBrain } from './brain.ts';
 import { type FitnessResult, type Frame, type GaitFigures, type LimbMass, FitnessAccumulator } from './fitness.ts';
 import { type Controller, STATE_STRIDE } from './kernel.ts';
 import type { Engine, Rapier } from './engine.ts';
-import { type Box, type Quat, type Vec3, QUAT_IDENTITY, boxPenetrationAt, qconj, qmul, quatFromTo, rotate } from './geometry.ts';
+import { type Box, type Quat, QUAT_IDENTITY, boxPenetrationAt, qconj, qmul, rotate } from './geometry.ts';
+import { type RapierWorld, type RevoluteJoint, type RigidBody, addCreature, buildWorld, limbMasses } from './world.ts';
 
 export const FLAGS = ['invalid-body', 'non-finite', 'runaway-speed', 'interpenetration', 'joint-failure', 'evaluation-error', 'fell'] as const;
 export type Flag = (typeof FLAGS)[number];
@@ -66,106 +66,6 @@ const EMPTY_GAIT: GaitFigures = Object.freeze({
 
 /** How often the interpenetration guard looks (it is the costliest guard). */
 const PENETRATION_CHECK_SECONDS = 0.1;
-
-/** A box's mass under the world's mass law (MODEL.md §1b: the authors' (l + w + h) / 3 kg). */
-export function boxMass(size: readonly number[], sim: Pick<SimParams, 'density' | 'massLaw'>): number {
-  const [x, y, z] = size;
-  return sim.massLaw === 'authors' ? (x + y + z) / 3 : sim.density * x * y * z;
-}
-
-export function limbMasses(body: Phenotype, sim: Pick<SimParams, 'density' | 'massLaw'>): LimbMass[] {
-  return body.limbs.map((l) => {
-    const [x, y, z] = l.size;
-    const mass = boxMass(l.size, sim);
-    return { type: l.type, mass, inertia: [(mass * (y * y + z * z)) / 12, (mass * (x * x + z * z)) / 12, (mass * (x * x + y * y)) / 12] };
-  });
-}
-
-export type RapierWorld = InstanceType<Rapier['World']>;
-type RigidBody = InstanceType<Rapier['RigidBody']>;
-type RevoluteJoint = InstanceType<Rapier['RevoluteImpulseJoint']>;
-
-/**
- * A world as every evaluation starts: gravity, timestep, solver settings and
- * the ground, a fixed 2000 m × 1 m × 2000 m box whose top is y = 0.
- * groundGroups: the ground's collision groups when the world holds several
- * creatures (it must touch every one); absent, Rapier's default (all).
- */
-export function buildWorld(R: Rapier, sim: SimParams, groundGroups?: number): RapierWorld {
-  const world = new R.World({ x: 0, y: -sim.gravity, z: 0 });
-  world.timestep = sim.dt;
-  world.integrationParameters.numSolverIterations = sim.solverIterations;
-  if (sim.contactNaturalFrequency !== undefined) world.integrationParameters.contact_natural_frequency = sim.contactNaturalFrequency;
-  const ground = world.createRigidBody(R.RigidBodyDesc.fixed().setTranslation(0, -0.5, 0));
-  const groundDesc = R.ColliderDesc.cuboid(1000, 0.5, 1000).setFriction(sim.friction);
-  if (sim.restitution !== undefined) groundDesc.setRestitution(sim.restitution);
-  if (groundGroups !== undefined) groundDesc.setCollisionGroups(groundGroups);
-  world.createCollider(groundDesc, ground);
-  return world;
-}
-
-/** A creature's Rapier objects: one body per limb, and the hinge to its parent (null for the root). */
-export interface CreatureBodies {
-  readonly bodies: readonly RigidBody[];
-  readonly joints: readonly (RevoluteJoint | null)[];
-}
-
-/**
- * Builds a developed body's boxes and hinges into world, in limb order.
- * groups: its colliders' collision groups when it shares the world with
- * other creatures; absent, Rapier's default (all).
- */
-export function addCreature(
-  R: Rapier,
-  world: RapierWorld,
-  body: Phenotype,
-  masses: readonly LimbMass[],
-  sim: SimParams,
-  groups?: number,
-): CreatureBodies {
-  const bodies: RigidBody[] = [];
-  const joints: (RevoluteJoint | null)[] = [];
-  const lift = sim.dropHeight ?? 0;
-  for (const [i, limb] of body.limbs.entries()) {
-    const [px, py, pz] = limb.position;
-    const [qx, qy, qz, qw] = limb.rotation;
-    const rb = world.createRigidBody(
-      R.RigidBodyDesc.dynamic().setTranslation(px, lift ? py + lift : py, pz).setRotation({ x: qx, y: qy, z: qz, w: qw }).setCanSleep(false),
-    );
-    const desc = R.ColliderDesc.cuboid(limb.half[0], limb.half[1], limb.half[2]).setFriction(sim.friction);
-    // a box's inertia follows from its shape and mass either way
-    if (sim.massLaw === 'authors') desc.setMass(masses[i].mass);
-    else desc.setDensity(sim.density);
-    if (sim.restitution !== undefined) desc.setRestitution(sim.restitution);
-    if (groups !== undefined) desc.setCollisionGroups(groups);
-    world.createCollider(desc, rb);
-    bodies.push(rb);
-  }
-  const v = (a: Vec3) => ({ x: a[0], y: a[1], z: a[2] });
-  const q = (a: Quat) => ({ x: a[0], y: a[1], z: a[2], w: a[3] });
-  for (const limb of body.limbs) {
-    if (limb.parent < 0) {
-      joints.push(null);
-      continue;
-    }
-    const parent = body.limbs[limb.parent];
-    // Joint frames whose x is the hinge axis and which coincide in the initial pose, so the angle starts at 0.
-    const frame2 = quatFromTo([1, 0, 0], limb.axis);
-    const rel: Quat = qmul([-parent.rotation[0], -parent.rotation[1], -parent.rotation[2], parent.rotation[3]], limb.rotation);
-    const frame1 = qmul(rel, frame2);
-    const data = R.JointData.revolute(v(limb.anchorParent), v(limb.anchorChild), { x: 1, y: 0, z: 0 });
-    const joint = world.createImpulseJoint(data, bodies[limb.parent], bodies[limb.index], true) as RevoluteJoint;
-    joint.setLocalFrame1(v(limb.anchorParent), q(frame1));
-    joint.setLocalFrame2(v(limb.anchorChild), q(frame2));
-    joint.setContactsEnabled(false);
-    joint.setLimits(limb.limits[0], limb.limits[1]);
-    joint.configureMotorModel(R.MotorModel.ForceBased);
-    joint.setMotorMaxForce(sim.maxMotorForce);
-    joint.configureMotorVelocity(0, sim.motorGain);
-    joints.push(joint);
-  }
-  return { bodies, joints };
-}
 
 /** The raw-set calls of the step path (rapier.js's RawRigidBodySet and RawImpulseJointSet); each writes into any indexable target. */
 interface RawBodySet {

@@ -21,7 +21,8 @@
 import type { Engine } from './engine.ts';
 import type { Genome } from './genome.ts';
 import type { EvaluationParams } from './params.ts';
-import { type EvaluationResult, type RapierWorld, type SimulationOptions, Simulation, buildWorld, unsimulatedResult } from './simulate.ts';
+import { type EvaluationResult, type SimulationOptions, Simulation, unsimulatedResult } from './simulate.ts';
+import { type RapierWorld, buildWorld } from './world.ts';
 
 /** Creatures at once in one world: collision groups allow 15 beside the ground. */
 export const MAX_CREATURES_PER_WORLD = 15;

@@ -7,7 +7,8 @@ import { AUTHORS_PRIORS, WORLDS, worldEvaluationParams } from '../shared/worlds.
 import { DEFAULT_PRIORS, randomGenome } from '../shared/random-genome.ts';
 import { Rng } from '../shared/rng.ts';
 import { develop } from '../shared/develop.ts';
-import { Simulation, boxMass, evaluate, limbMasses } from '../shared/simulate.ts';
+import { Simulation, evaluate } from '../shared/simulate.ts';
+import { boxMass, limbMasses } from '../shared/world.ts';
 import { breed, presetParams, priorsFor } from '../shared/evolution.ts';
 import { sideLimit } from '../shared/operators.ts';
 import { Sampler } from '../shared/selection.ts';
