@@ -9,17 +9,13 @@
  * are develop's, the creature resting with its lowest point at height 0; the
  * drop height is NOT applied: the consumer lifts every box by `dropHeight`.
  */
-import { readFileSync } from 'node:fs';
-import { parseArgs } from 'node:util';
-import { type Genome, type LimbType, GenomeError, parseGenome } from '../shared/genome.ts';
+import type { Genome, LimbType } from '../shared/genome.ts';
 import type { Kernel, BrainSpec } from '../shared/kernel.ts';
 import { type EvaluationParams, type GenerationSchedule, scheduleFor } from '../shared/params.ts';
 import { develop } from '../shared/develop.ts';
 import { checkQuality } from '../shared/quality.ts';
 import { buildBrain } from '../shared/brain.ts';
 import { limbMasses } from '../shared/world.ts';
-import { parseWorldName, worldEvaluationParams } from '../shared/worlds.ts';
-import { loadNodeKernel } from './node-engine.ts';
 
 export const PHENOTYPE_FORMAT = 'upright-phenotype/1';
 
@@ -98,59 +94,4 @@ export function phenotypeOf(genome: Genome, params: EvaluationParams, kernel: Ke
     })),
     brain: buildBrain(body),
   };
-}
-
-/**
- * `./bin/upright phenotype FILE|- [--world W] [--generation G] [--index K]`: one JSON
- * object for a genome, or for the K-th (default 0) of an array. Bad input
- * prints `upright: …` and exits 2, as every command does (cli.ts).
- */
-export async function cmdPhenotype(args: string[]): Promise<void> {
-  try {
-    const { values, positionals } = parseArgs({
-      args,
-      options: { world: { type: 'string' }, generation: { type: 'string' }, index: { type: 'string' } },
-      allowPositionals: true,
-      strict: true,
-    });
-    if (positionals.length !== 1) throw new PhenotypeError('phenotype takes one FILE (or - for stdin)');
-    let world;
-    try {
-      world = parseWorldName(values.world);
-    } catch (e) {
-      throw new PhenotypeError(`--world: ${(e as Error).message}`);
-    }
-    const generation = integer(values.generation, 'generation', 0, 100000);
-    const index = integer(values.index, 'index', 0, 1e6);
-    const file = positionals[0];
-    let text: string;
-    try {
-      text = file === '-' ? readFileSync(0, 'utf8') : readFileSync(file, 'utf8');
-    } catch (e) {
-      throw new PhenotypeError(`cannot read ${file === '-' ? 'stdin' : file}: ${(e as Error).message}`);
-    }
-    let data: unknown;
-    try {
-      data = JSON.parse(text);
-    } catch (e) {
-      throw new PhenotypeError(`input is not valid JSON: ${(e as Error).message}`);
-    }
-    const items = Array.isArray(data) ? data : [data];
-    if (index >= items.length) throw new PhenotypeError(`--index ${index}: the input holds ${items.length} genome(s)`);
-    const genome = parseGenome(items[index]);
-    const kernel = await loadNodeKernel();
-    process.stdout.write(JSON.stringify(phenotypeOf(genome, worldEvaluationParams(world, { generation }), kernel)) + '\n');
-  } catch (e) {
-    const known = e instanceof PhenotypeError || e instanceof GenomeError || (e as { code?: string })?.code?.startsWith?.('ERR_PARSE_ARGS');
-    if (!known) throw e;
-    process.stderr.write(`upright: ${(e as Error).message}\n`);
-    process.exitCode = 2;
-  }
-}
-
-function integer(value: string | undefined, name: string, min: number, max: number): number {
-  if (value === undefined) return 0;
-  const n = Number(value);
-  if (!/^\d+$/.test(value) || n < min || n > max) throw new PhenotypeError(`--${name} must be an integer in [${min}, ${max}], got "${value}"`);
-  return n;
 }

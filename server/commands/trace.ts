@@ -1,0 +1,38 @@
+/** `upright trace`: an archived creature simulated again, its gait over time. */
+import { evaluationParamsFor } from '../../shared/evolution.ts';
+import { loadNodeEngine } from '../node-engine.ts';
+import { UsageError, command, idArgument, withArchive } from './common.ts';
+
+export default command({
+  name: 'trace',
+  args: 'CREATURE_ID',
+  help: [
+    "simulate an archived creature again and print its gait class, its head's",
+    'path and height against the threshold, its highest box and the boxes',
+    'on the ground every SECONDS (default every step, 10 ms at most)',
+  ],
+  options: {
+    db: { type: 'string', value: 'PATH', help: 'the archive (default data/upright.db)' },
+    every: { type: 'string', value: 'SECONDS', help: 'the sampling interval, in (0, 600]' },
+    json: { type: 'boolean', help: 'every sample as JSON' },
+  },
+  async run(values, positionals) {
+    const id = idArgument(positionals, 'trace', 'CREATURE_ID');
+    const every = values.every === undefined ? undefined : Number(values.every); // default: every step, 10 ms at most
+    if (every !== undefined && (!Number.isFinite(every) || every <= 0 || every > 600)) throw new UsageError(`--every must be a number of seconds in (0, 600], got "${values.every}"`);
+    await withArchive(values.db, async (archive, db) => {
+      const c = archive.getCreature(id);
+      if (!c) throw new UsageError(`no creature ${id} in ${db}`);
+      const params = evaluationParamsFor(archive.getRun(c.runId)!.params, c.generation);
+      const { traceCreature, formatTrace } = await import('../trace.ts');
+      const trace = traceCreature(await loadNodeEngine(params.sim.rapierBuild), c.genome, params, every);
+      const replayed = trace.result.fitness === c.fitness ? 'replays its archived score exactly' : `MISMATCH: archived ${c.fitness}, replayed ${trace.result.fitness}`;
+      if (values.json) {
+        process.stdout.write(JSON.stringify({ id, runId: c.runId, generation: c.generation, fitness: c.fitness, replayed: trace.result.fitness, z0: trace.z0, sampleSteps: trace.sampleSteps, sampleSeconds: trace.sampleSeconds, summary: trace.summary, samples: trace.samples }) + '\n');
+      } else {
+        process.stdout.write(`creature ${id} (run ${c.runId}, generation ${c.generation}): fitness ${c.fitness}; ${replayed}\n${formatTrace(trace)}\n`);
+      }
+      if (trace.result.fitness !== c.fitness) process.exitCode = 1;
+    });
+  },
+});
