@@ -35,7 +35,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /**
@@ -107,6 +107,19 @@ export const PRESETS: Record<
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'two-limbs' },
     },
     printedMinScore: 0.22,
+  },
+  // Decided after paper-b-feet's census (docs/RESULTS.md): its best stand on two limb plates and topple.
+  'paper-b-feet-upright': {
+    description: 'paper-b-feet where a creature that falls and stays down scores 0, as in upright (our extension, for --world authors)',
+    overrides: {
+      population: 1000,
+      elite: 25,
+      generations: 10,
+      // metric world: under these rules fewer than 20% of random creatures score at all; accept any that does
+      minScore: 1e-6,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs', mustEndUpright: true },
+    },
+    printedMinScore: 0.052,
   },
   quick: {
     description: 'A small smoke run: 12 creatures, elite 2, generations 0–3, evaluations of 2 s growing 0.5 s a generation (3.5 s at generation 3)',

@@ -1,6 +1,6 @@
 /**
  * The f_min that keeps an acceptance rate: `node --import tsx tests/bench/acceptance.ts
- * --preset P [--world W] [--seed S] [--count N] [--share X]... [--set PATH=VALUE]... [--vs PATH=VALUE]...`.
+ * --preset P [--world W] [--seed S] [--count N] [--share X]... [--set PATH=VALUE]... [--vs PATH=VALUE]... [--workers W]`.
  *
  * Scores a run's first N generation-0 tries (as `upright stats` does) under preset P with the
  * `--set` settings, and prints for each share X the score that X of them reach (the f_min that
@@ -10,7 +10,8 @@
  */
 import { parseArgs } from 'node:util';
 import { loadNodeKernel } from '../../server/node-engine.ts';
-import { InlineEvaluator } from '../../server/evaluator.ts';
+import { type Evaluator, InlineEvaluator } from '../../server/evaluator.ts';
+import { WorkerPool } from '../../server/pool.ts';
 import { randomStats } from '../../server/stats.ts';
 import { PRESET_NAMES, type PresetName, applySettings, presetParams } from '../../shared/evolution.ts';
 import { parseWorldName } from '../../shared/worlds.ts';
@@ -24,6 +25,7 @@ const { values } = parseArgs({
     share: { type: 'string', multiple: true },
     set: { type: 'string', multiple: true },
     vs: { type: 'string', multiple: true },
+    workers: { type: 'string' },
   },
 });
 const preset = values.preset as PresetName;
@@ -44,9 +46,10 @@ const variants: [string, typeof base][] = [['as set', base]];
 if (values.vs?.length) variants.push([`+ ${values.vs.join(' ')}`, applySettings(base, values.vs)]);
 const out: Record<string, unknown> = {};
 for (const [label, params] of variants) {
-  const evaluator = new InlineEvaluator();
+  const evaluator: Evaluator = values.workers ? await WorkerPool.create({ workers: Number(values.workers) }) : new InlineEvaluator();
   const { stats, results } = await randomStats(evaluator, params, { seed, count, generation: 0, kernel });
   const sorted = results.map((r) => r.fitness).sort((a, b) => b - a);
+  await evaluator.close();
   const fmin = params.minScore;
   out[label] = {
     ...stats,
