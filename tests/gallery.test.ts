@@ -586,6 +586,12 @@ describe('./bin/upright gallery', () => {
     expect(g.runs.map((x) => x.title)).toEqual(['First', 'Second']);
     expect(g.runs[0]).toEqual(kept);
     expect(g.runs[1].creatures).toEqual(gallery.runs[1].creatures);
+    // --lead: the new run first (the dashboard opens on it), the kept one unchanged after it
+    const led = join(dir, 'cli', 'led.json');
+    expect(cli(['--keep', first, '--lead', '--from', `${SRC}:${screenedRun}:Second`, '--top', String(TOP), '--out', led]).code).toBe(0);
+    const l = readGallery(led).gallery;
+    expect(l.runs.map((x) => x.title)).toEqual(['Second', 'First']);
+    expect(l.runs[1]).toEqual(kept);
   });
 
   it('rejects bad input with a message and exit code 2', async () => {
@@ -603,6 +609,7 @@ describe('./bin/upright gallery', () => {
       [['--from', `${SRC}:1`, '--top', 'many'], /--top must be an integer/],
       [['--from', `${SRC}:1`, '--top=1001'], /--top must be between 0 and 1000/],
       [['--import', join(dir, 'absent.json')], /no gallery file at/],
+      [['--from', `${SRC}:1`, '--lead'], /--lead puts the --from runs before those of --keep FILE/],
       [['--import', bad, '--db', fresh('cli-bad')], /invalid gallery: \(gallery\): expected object/],
       [['--import', galleryFile, '--from', `${SRC}:1`], /takes no --from/],
       [['--import', galleryFile, '--keep', galleryFile], /takes no --from, --description, --top, --keep/],

@@ -18,6 +18,7 @@ export default command({
     description: { type: 'string', multiple: true, value: 'TEXT', help: 'the description of each --from run, in the same order' },
     top: { type: 'string', value: 'K', help: 'the best distinct scores of the last generation to feature (default 5)' },
     keep: { type: 'string', value: 'FILE', help: 'a gallery file whose runs come first, unchanged' },
+    lead: { type: 'boolean', help: "with --keep: the --from runs come first instead (the dashboard opens on the gallery's first run)" },
     out: { type: 'string', value: 'FILE', help: 'the file to write (default public/gallery.json.gz)' },
     import: { type: 'string', value: 'FILE', required: true, form: 1, help: "add this gallery file's runs to the archive --db" },
     db: { type: 'string', value: 'PATH', form: 1, help: 'the archive to import into (default data/upright.db)' },
@@ -29,8 +30,8 @@ export default command({
     const toUsage = (e: unknown) => (e instanceof GalleryError ? new UsageError(e.message) : e);
 
     if (values.import !== undefined) {
-      if (values.from || values.description || values.top !== undefined || values.out !== undefined || values.keep !== undefined) {
-        throw new UsageError('--import adds a gallery file to the archive --db: it takes no --from, --description, --top, --keep or --out');
+      if (values.from || values.description || values.top !== undefined || values.out !== undefined || values.keep !== undefined || values.lead) {
+        throw new UsageError('--import adds a gallery file to the archive --db: it takes no --from, --description, --top, --keep, --lead or --out');
       }
       if (!existsSync(values.import)) throw new UsageError(`no gallery file at ${values.import}`);
       const file = values.import;
@@ -61,6 +62,7 @@ export default command({
     }
     const top = intOption(values.top, 'top', 5, 0, 1000);
     const out = values.out ?? DEFAULT_GALLERY;
+    if (values.lead && values.keep === undefined) throw new UsageError('--lead puts the --from runs before those of --keep FILE: give --keep');
     let kept: GalleryRun[] = [];
     if (values.keep !== undefined) {
       if (!existsSync(values.keep)) throw new UsageError(`--keep ${values.keep}: no gallery file there`);
@@ -90,7 +92,8 @@ export default command({
     }
     let gallery;
     try {
-      gallery = galleryOf([...kept, ...runs.map((r) => r.run)]);
+      const added = runs.map((r) => r.run);
+      gallery = galleryOf(values.lead ? [...added, ...kept] : [...kept, ...added]);
     } catch (e) {
       throw toUsage(e);
     }
