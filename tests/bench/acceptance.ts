@@ -13,8 +13,8 @@ import { loadNodeKernel } from '../../server/node-engine.ts';
 import { type Evaluator, InlineEvaluator } from '../../server/evaluator.ts';
 import { WorkerPool } from '../../server/pool.ts';
 import { randomStats } from '../../server/stats.ts';
-import { PRESET_NAMES, type PresetName, applySettings, presetParams } from '../../shared/evolution.ts';
-import { parseWorldName } from '../../shared/worlds.ts';
+import { runParamsOption } from '../../server/commands/common.ts';
+import { applySettings } from '../../shared/evolution.ts';
 
 const { values } = parseArgs({
   options: {
@@ -28,13 +28,12 @@ const { values } = parseArgs({
     workers: { type: 'string' },
   },
 });
-const preset = values.preset as PresetName;
-if (!PRESET_NAMES.includes(preset)) throw new Error(`--preset must be one of ${PRESET_NAMES.join(', ')}`);
 const seed = Number(values.seed ?? 3);
 const count = Number(values.count ?? 500);
 const shares = (values.share ?? ['0.2', '0.26']).map(Number);
 const kernel = await loadNodeKernel();
-const base = applySettings(presetParams(preset, {}, parseWorldName(values.world)), values.set ?? []);
+// the CLI's reading of --preset, --world and --set, with its messages
+const { preset, params: base } = runParamsOption(values);
 
 /** The score reached by a share x of the scores: the x-upper quantile (nearest rank). */
 function upperQuantile(sorted: readonly number[], x: number): number {
