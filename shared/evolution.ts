@@ -35,7 +35,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /**
@@ -120,6 +120,19 @@ export const PRESETS: Record<
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs', mustEndUpright: true },
     },
     printedMinScore: 0.052,
+  },
+  // Decided after paper-b-feet-upright's census (docs/RESULTS.md): its best jump with a limb above the head.
+  'paper-b-head-on-top': {
+    description: 'paper-b-feet-upright where a step counts only while the head is the highest box (our extension, for --world authors)',
+    overrides: {
+      population: 1000,
+      elite: 25,
+      generations: 10,
+      minScore: 1e-6,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs', mustEndUpright: true, headOnTop: true },
+    },
+    // authors' world too: only 18.4% of random creatures score at all (seed 3, 500), fewer than paper-b's 28.4%
+    printedMinScore: 1e-6,
   },
   quick: {
     description: 'A small smoke run: 12 creatures, elite 2, generations 0–3, evaluations of 2 s growing 0.5 s a generation (3.5 s at generation 3)',

@@ -25,6 +25,8 @@ export interface Frame {
   readonly rotation: ArrayLike<number>;
   /** Head centre, Rapier coordinates. */
   readonly head: readonly [number, number, number];
+  /** Every box's centre height (Rapier y): read only under fitness.headOnTop. */
+  readonly heights?: ArrayLike<number>;
 }
 
 export interface GaitFigures {
@@ -113,6 +115,7 @@ export class FitnessAccumulator {
   private counted = 0;
   private twoLimb = 0;
   private heightSum = 0;
+  private readonly headIndex: number;
   /** Consecutive scored steps, up to now, with the head below the threshold. */
   headBelowSteps = 0;
 
@@ -126,6 +129,7 @@ export class FitnessAccumulator {
     this.touchedEver = limbs.map(() => false);
     this.prevLin = new Float64Array(limbs.length * 3);
     this.prevAng = new Float64Array(limbs.length * 3);
+    this.headIndex = limbs.findIndex((l) => l.type === 'HEAD');
   }
 
   /** z0, the head's height when scoring started. */
@@ -203,7 +207,8 @@ export class FitnessAccumulator {
     const jumped = maxStepMotion !== undefined && Math.sqrt(dx * dx + (hy - this.py) * (hy - this.py) + dz * dz) >= maxStepMotion;
     const { footing } = this.params;
     const offFeet = footing !== undefined && (bodyContact || (footing === 'two-limbs' && limbContacts > 2));
-    const t = jumped || offFeet ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
+    const headBelowBox = this.params.headOnTop === true && !this.headIsHighest(f);
+    const t = jumped || offFeet || headBelowBox ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
     this.sx += t * dx;
     this.sz += t * dz;
     this.headBelowSteps = t === 0 ? this.headBelowSteps + 1 : 0;
@@ -217,6 +222,15 @@ export class FitnessAccumulator {
     this.pz = hz;
     this.heightSum += hy;
     this.steps++;
+  }
+
+  /** No box's centre is above the head's (the gait rules' "highest box", ties to the head). */
+  private headIsHighest(f: Frame): boolean {
+    const h = f.heights;
+    if (!h) throw new Error('fitness.headOnTop needs every box height in the frame');
+    const head = h[this.headIndex];
+    for (let l = 0; l < this.limbs.length; l++) if (h[l] > head) return false;
+    return true;
   }
 
   /** Total damage D: head × factor, the most damaged LIMB limbs exempt, scaled. */

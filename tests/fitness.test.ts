@@ -238,6 +238,24 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(run('two-limbs').gait.headAboveFraction).toBe(0.5);
   });
 
+  it('headOnTop drops the steps in which another box is above the head', () => {
+    const limbs: LimbMass[] = [headOnly[0], { type: 'LIMB', mass: 1, inertia: [1, 1, 1] }];
+    // four steps of 0.25 m along x at z0 = 1; the limb's centre at 0.5, 1.5 (above), 1 (level: the head counts), 0.2
+    const limbHeights = [0.5, 1.5, 1, 0.2];
+    const run = (headOnTop?: boolean) => {
+      const acc = new FitnessAccumulator(limbs, SCHED, params({ headOnTop }), 0.1);
+      acc.prime(frame(2, { head: [0, 1, 0] }));
+      limbHeights.forEach((y, i) => acc.step({ ...frame(2, { head: [0.25 * (i + 1), 1, 0] }), heights: [1, y] }));
+      return acc.result();
+    };
+    expect(run().area).toBeCloseTo(1, 12);
+    expect(run(true).area).toBeCloseTo(0.75, 12);
+    expect(run(true).gait.headAboveFraction).toBe(0.75);
+    const bare = new FitnessAccumulator(limbs, SCHED, params({ headOnTop: true }), 0.1);
+    bare.prime(frame(2, { head: [0, 1, 0] }));
+    expect(() => bare.step(frame(2, { head: [0.1, 1, 0] }))).toThrow(/every box height/);
+  });
+
   it("authorsAngularDamage 'vertical': only the vertical spin, with the box's body-frame moment about its own vertical axis", () => {
     const limbs: LimbMass[] = [{ type: 'TORSO', mass: 2, inertia: [1, 2, 3] }, headOnly[0]];
     const hit = (authorsAngularDamage?: 'vertical' | 'all-axes') => {
