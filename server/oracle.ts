@@ -168,7 +168,7 @@ function invalidResult(note: string): OracleResult {
 /** Scores every genome in ODE under these parameters; see the top of this file. */
 export async function oracleEvaluate(genomes: readonly Genome[], params: EvaluationParams, opts: OracleOptions = {}): Promise<OracleResult[]> {
   // the C fitness implements the printed and the authors' rules, not our extensions: refuse rather than score something else
-  const unsupported = (['mustEndUpright', 'footing', 'headOnTop'] as const).filter((k) => params.fitness[k] !== undefined && params.fitness[k] !== false);
+  const unsupported = (['mustEndUpright', 'footing', 'headOnTop', 'capHeight'] as const).filter((k) => params.fitness[k] !== undefined && params.fitness[k] !== false);
   if (unsupported.length) throw new Error(`the ODE oracle does not implement fitness.${unsupported.join(', fitness.')}`);
   const binary = ensureOracleBuilt();
   const kernel = opts.kernel ?? (await loadNodeKernel());

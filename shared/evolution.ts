@@ -35,7 +35,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /**
@@ -132,6 +132,19 @@ export const PRESETS: Record<
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs', mustEndUpright: true, headOnTop: true },
     },
     // authors' world too: only 18.4% of random creatures score at all (seed 3, 500), fewer than paper-b's 28.4%
+    printedMinScore: 1e-6,
+  },
+  // Decided after paper-b-head-on-top's census (docs/RESULTS.md): its best stand up from lying to 5.7·z0; not yet run.
+  'paper-b-capped': {
+    description: 'paper-b-head-on-top where the area weighs a step by min(z, z0): standing up taller than at the start earns nothing (our extension, for --world authors)',
+    overrides: {
+      population: 1000,
+      elite: 25,
+      generations: 10,
+      minScore: 1e-6,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs', mustEndUpright: true, headOnTop: true, capHeight: true },
+    },
+    // the cap changes how much a creature scores, not whether it scores: the same share as paper-b-head-on-top (to be measured before its run)
     printedMinScore: 1e-6,
   },
   quick: {

@@ -208,7 +208,9 @@ export class FitnessAccumulator {
     const { footing } = this.params;
     const offFeet = footing !== undefined && (bodyContact || (footing === 'two-limbs' && limbContacts > 2));
     const headBelowBox = this.params.headOnTop === true && !this.headIsHighest(f);
-    const t = jumped || offFeet || headBelowBox ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
+    const counted = jumped || offFeet || headBelowBox ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
+    // capHeight: raising the head above its starting height earns nothing more
+    const t = this.params.capHeight === true ? Math.min(counted, this.z0) : counted;
     this.sx += t * dx;
     this.sz += t * dz;
     this.headBelowSteps = t === 0 ? this.headBelowSteps + 1 : 0;

@@ -183,6 +183,8 @@ export const FITNESS_PARAMS = group({
   footing: oneOf(['limbs', 'two-limbs'], { optional: true, source: 'choice', label: 'footing', help: "which ground contacts a scored step allows: 'limbs', none by a TORSO or HEAD box; 'two-limbs', that and at most two LIMB boxes; a step that breaks the rule counts as if the head were below the threshold; absent: any" }),
   // off in the paper presets; issue 13 item 7, change 4
   headOnTop: bool({ optional: true, source: 'choice', label: 'head on top', help: "a scored step counts only while no box's centre is above the head's (the gait rules' highest box); one that breaks it counts as if the head were below the threshold" }),
+  // off in the paper presets; issue 13 item 7, change 5
+  capHeight: bool({ optional: true, source: 'choice', label: 'height capped at z0', help: 'the area weighs a counted step by min(z, z0) instead of z: a head raised above its starting height earns no more than one kept there' }),
 });
 
 export const EVOLUTION_PARAMS = group({

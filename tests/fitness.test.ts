@@ -256,6 +256,20 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(() => bare.step(frame(2, { head: [0.1, 1, 0] }))).toThrow(/every box height/);
   });
 
+  it('capHeight weighs a counted step by min(z, z0)', () => {
+    // z0 = 1; steps of 0.25 m along x with the head at 1, 2 (capped to 1), 0.9 (counted as 0.9), 0.5 (below: 0)
+    const run = (capHeight?: boolean) => {
+      const acc = new FitnessAccumulator(headOnly, SCHED, params({ capHeight }), 0.1);
+      acc.prime(frame(1, { head: [0, 1, 0] }));
+      [1, 2, 0.9, 0.5].forEach((y, i) => acc.step(frame(1, { head: [0.25 * (i + 1), y, 0] })));
+      return acc.result();
+    };
+    // A = (p_n − p_0) · Σ T Δp = 1 · 0.25 · Σ T
+    expect(run().area).toBeCloseTo(0.25 * (1 + 2 + 0.9), 12);
+    expect(run(true).area).toBeCloseTo(0.25 * (1 + 1 + 0.9), 12);
+    expect(run(true).gait.headAboveFraction).toBe(0.75);
+  });
+
   it("authorsAngularDamage 'vertical': only the vertical spin, with the box's body-frame moment about its own vertical axis", () => {
     const limbs: LimbMass[] = [{ type: 'TORSO', mass: 2, inertia: [1, 2, 3] }, headOnly[0]];
     const hit = (authorsAngularDamage?: 'vertical' | 'all-axes') => {

@@ -148,6 +148,7 @@ describe.skipIf(unavailable !== null)('the ODE oracle', () => {
     await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, footing: 'limbs' } }, { kernel })).rejects.toThrow(/does not implement fitness\.footing/);
     await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, mustEndUpright: true } }, { kernel })).rejects.toThrow(/fitness\.mustEndUpright/);
     await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, headOnTop: true } }, { kernel })).rejects.toThrow(/fitness\.headOnTop/);
+    await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, capHeight: true } }, { kernel })).rejects.toThrow(/fitness\.capHeight/);
   });
 
   it('rejects malformed input with a message and exit code 2', () => {
