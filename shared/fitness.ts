@@ -9,6 +9,7 @@
  */
 import type { LimbType } from './genome.ts';
 import type { FitnessParams, GenerationSchedule } from './params.ts';
+import { STATE_STRIDE } from './kernel.ts';
 
 export interface LimbMass {
   readonly type: LimbType;
@@ -25,8 +26,8 @@ export interface Frame {
   readonly rotation: ArrayLike<number>;
   /** Head centre, Rapier coordinates. */
   readonly head: readonly [number, number, number];
-  /** Every box's centre height (Rapier y): read only under fitness.headOnTop. */
-  readonly heights?: ArrayLike<number>;
+  /** The simulation's state, STATE_STRIDE numbers per box (p xyz first): read only under fitness.headOnTop. */
+  readonly state?: ArrayLike<number>;
 }
 
 export interface GaitFigures {
@@ -228,10 +229,10 @@ export class FitnessAccumulator {
 
   /** No box's centre is above the head's (the gait rules' "highest box", ties to the head). */
   private headIsHighest(f: Frame): boolean {
-    const h = f.heights;
-    if (!h) throw new Error('fitness.headOnTop needs every box height in the frame');
-    const head = h[this.headIndex];
-    for (let l = 0; l < this.limbs.length; l++) if (h[l] > head) return false;
+    const s = f.state;
+    if (!s) throw new Error('fitness.headOnTop needs the state of every box in the frame');
+    const head = s[this.headIndex * STATE_STRIDE + 1];
+    for (let l = 0; l < this.limbs.length; l++) if (s[l * STATE_STRIDE + 1] > head) return false;
     return true;
   }
 

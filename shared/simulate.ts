@@ -102,8 +102,6 @@ export class Simulation {
   readonly state: Float64Array;
   /** Whether each limb touches the ground now. */
   readonly touching: Uint8Array;
-  /** Each box's centre height (Rapier y). */
-  private readonly heights: Float64Array;
   stepIndex = 0;
   flags: Flag[] = [];
   notes: string[] = [];
@@ -178,8 +176,7 @@ export class Simulation {
     this.rotation = new Float64Array(n * 4);
     this.bottom = new Float64Array(n);
     this.radius = Float64Array.from(this.body.limbs, ({ half: h }) => Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]));
-    this.heights = new Float64Array(n);
-    this.frameView = { touching: this.touching, linvel: this.linvel, angvel: this.angvel, rotation: this.rotation, head: this.head, heights: this.heights };
+    this.frameView = { touching: this.touching, linvel: this.linvel, angvel: this.angvel, rotation: this.rotation, head: this.head, state: this.state };
     this.penetrationEvery = Math.max(1, Math.round(PENETRATION_CHECK_SECONDS / sim.dt));
     this.q0rel = this.body.limbs.map((l) => (l.parent < 0 ? QUAT_IDENTITY : qmul(qconj(this.body.limbs[l.parent].rotation), l.rotation)));
     this.fitness = new FitnessAccumulator(this.masses, this.schedule, params.fitness, sim.dt);
@@ -260,7 +257,6 @@ export class Simulation {
       const bottom = s[o + 1] - (Math.abs(r0) * hf[0] + Math.abs(r1) * hf[1] + Math.abs(r2) * hf[2]);
       this.bottom[i] = bottom;
       this.touching[i] = bottom <= tol ? 1 : 0;
-      this.heights[i] = s[o + 1];
     }
     const h = this.headIndex * STATE_STRIDE;
     this.head[0] = s[h];

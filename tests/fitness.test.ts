@@ -5,6 +5,7 @@
 import { describe, expect, it } from 'vitest';
 import { FitnessAccumulator, type Frame, type LimbMass, headThreshold } from '../shared/fitness.ts';
 import { DEFAULT_FITNESS_PARAMS, type FitnessParams, scheduleFor } from '../shared/params.ts';
+import { STATE_STRIDE } from '../shared/kernel.ts';
 
 const ID = [0, 0, 0, 1];
 const SCHED = { seconds: 1, theta: 0.1, mu: 0.5 };
@@ -245,7 +246,13 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     const run = (headOnTop?: boolean) => {
       const acc = new FitnessAccumulator(limbs, SCHED, params({ headOnTop }), 0.1);
       acc.prime(frame(2, { head: [0, 1, 0] }));
-      limbHeights.forEach((y, i) => acc.step({ ...frame(2, { head: [0.25 * (i + 1), 1, 0] }), heights: [1, y] }));
+      limbHeights.forEach((y, i) => {
+        // box centres in the state: p xyz at the start of each STATE_STRIDE block
+        const state = new Float64Array(2 * STATE_STRIDE);
+        state[1] = 1;
+        state[STATE_STRIDE + 1] = y;
+        acc.step({ ...frame(2, { head: [0.25 * (i + 1), 1, 0] }), state });
+      });
       return acc.result();
     };
     expect(run().area).toBeCloseTo(1, 12);
@@ -253,7 +260,7 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(run(true).gait.headAboveFraction).toBe(0.75);
     const bare = new FitnessAccumulator(limbs, SCHED, params({ headOnTop: true }), 0.1);
     bare.prime(frame(2, { head: [0, 1, 0] }));
-    expect(() => bare.step(frame(2, { head: [0.1, 1, 0] }))).toThrow(/every box height/);
+    expect(() => bare.step(frame(2, { head: [0.1, 1, 0] }))).toThrow(/the state of every box/);
   });
 
   it('capHeight weighs a counted step by min(z, z0)', () => {
