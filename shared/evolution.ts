@@ -35,7 +35,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /**
@@ -145,6 +145,18 @@ export const PRESETS: Record<
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs', mustEndUpright: true, headOnTop: true, capHeight: true },
     },
     // the cap changes how much a creature scores, not whether: 18.6% of random creatures score (seed 3, 500)
+    printedMinScore: 1e-6,
+  },
+  // Decided after paper-b-capped's census (docs/RESULTS.md): its best walk with the head on top, on three to five limbs.
+  'paper-b-capped-two-feet': {
+    description: 'paper-b-capped where a step counts only on at most two limbs, as in paper-b-two-feet (our extension, for --world authors)',
+    overrides: {
+      population: 1000,
+      elite: 25,
+      generations: 10,
+      minScore: 1e-6,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'two-limbs', mustEndUpright: true, headOnTop: true, capHeight: true },
+    },
     printedMinScore: 1e-6,
   },
   quick: {
