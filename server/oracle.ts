@@ -28,6 +28,12 @@ import type { Kernel } from '../shared/kernel.ts';
 import type { EvaluationParams } from '../shared/params.ts';
 import { type PhenotypeExport, PhenotypeError, phenotypeOf } from './phenotype.ts';
 import { loadNodeKernel } from './node-engine.ts';
+import { FITNESS_PARAMS } from '../shared/run-params.ts';
+
+/** Our own fitness rules (the table's source `choice`), which the C fitness does not have: every one the table will ever gain too. */
+export const FITNESS_EXTENSIONS: readonly string[] = Object.entries(FITNESS_PARAMS.fields)
+  .filter(([, node]) => node.kind === 'param' && node.source === 'choice')
+  .map(([key]) => key);
 
 export const ORACLE_DIR = fileURLToPath(new URL('../wasm/oracle/', import.meta.url));
 export const ORACLE_BINARY = join(ORACLE_DIR, 'build', 'ode-oracle');
@@ -168,7 +174,8 @@ function invalidResult(note: string): OracleResult {
 /** Scores every genome in ODE under these parameters; see the top of this file. */
 export async function oracleEvaluate(genomes: readonly Genome[], params: EvaluationParams, opts: OracleOptions = {}): Promise<OracleResult[]> {
   // the C fitness implements the printed and the authors' rules, not our extensions: refuse rather than score something else
-  const unsupported = (['mustEndUpright', 'footing', 'headOnTop', 'capHeight'] as const).filter((k) => params.fitness[k] !== undefined && params.fitness[k] !== false);
+  const fitness = params.fitness as Readonly<Record<string, unknown>>;
+  const unsupported = FITNESS_EXTENSIONS.filter((k) => fitness[k] !== undefined && fitness[k] !== false);
   if (unsupported.length) throw new Error(`the ODE oracle does not implement fitness.${unsupported.join(', fitness.')}`);
   const binary = ensureOracleBuilt();
   const kernel = opts.kernel ?? (await loadNodeKernel());

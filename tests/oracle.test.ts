@@ -18,7 +18,7 @@ import { type EvaluationParams, scheduleFor } from '../shared/params.ts';
 import { worldEvaluationParams, worldPriors } from '../shared/worlds.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
 import { type PhenotypeExport, phenotypeOf } from '../server/phenotype.ts';
-import { type OracleOutput, ensureOracleBuilt, oracleEvaluate, oracleUnavailable, runOracle } from '../server/oracle.ts';
+import { type OracleOutput, FITNESS_EXTENSIONS, ensureOracleBuilt, oracleEvaluate, oracleUnavailable, runOracle } from '../server/oracle.ts';
 
 const unavailable = oracleUnavailable();
 if (unavailable) console.warn(`tests/oracle.test.ts skipped: ${unavailable}`);
@@ -149,6 +149,9 @@ describe.skipIf(unavailable !== null)('the ODE oracle', () => {
     await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, mustEndUpright: true } }, { kernel })).rejects.toThrow(/fitness\.mustEndUpright/);
     await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, headOnTop: true } }, { kernel })).rejects.toThrow(/fitness\.headOnTop/);
     await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, capHeight: true } }, { kernel })).rejects.toThrow(/fitness\.capHeight/);
+    // the list comes from the parameter table: our extensions, and nothing of the paper's or the authors' code
+    expect([...FITNESS_EXTENSIONS].sort()).toEqual(['capHeight', 'footing', 'headOnTop', 'mustEndUpright']);
+    await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, footing: 'two-limbs' } }, { kernel })).rejects.toThrow(/fitness\.footing/);
   });
 
   it('rejects malformed input with a message and exit code 2', () => {
