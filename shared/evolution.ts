@@ -38,6 +38,9 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
 export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
+/** paper-b's population, elite and generations, which every preset built on it keeps. */
+const PAPER_B_SIZE = { population: 1000, elite: 25, generations: 10 } as const;
+
 /**
  * The paper's experiments (MODEL.md §9). Scores are in our units, which are
  * not the paper's, so the generation-0 thresholds keep the paper's
@@ -62,7 +65,7 @@ export const PRESETS: Record<
   },
   'paper-b': {
     description: 'The crawl-stepper: 1000 creatures, elite 25, generations 0–10, generation 0 screened (paper: 5.1k tries)',
-    overrides: { population: 1000, elite: 25, generations: 10, minScore: 0.05 },
+    overrides: { ...PAPER_B_SIZE, minScore: 0.05 },
     printedMinScore: 0.5,
   },
   'paper-plain': {
@@ -75,9 +78,7 @@ export const PRESETS: Record<
     // minScore keeps paper-b's acceptance rate: the 80th percentile of 1200 random
     // creatures under this rule is 0.0035 (tests/bench/screening.ts --must-end-upright)
     overrides: {
-      population: 1000,
-      elite: 25,
-      generations: 10,
+      ...PAPER_B_SIZE,
       minScore: 0.0035,
       fitness: { ...DEFAULT_FITNESS_PARAMS, mustEndUpright: true },
     },
@@ -89,9 +90,7 @@ export const PRESETS: Record<
   'paper-b-feet': {
     description: "paper-b where a step counts only while neither torso nor head touches the ground (our extension, for --world authors: paper-b's best crawl on their torsos there)",
     overrides: {
-      population: 1000,
-      elite: 25,
-      generations: 10,
+      ...PAPER_B_SIZE,
       minScore: 0.047,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs' },
     },
@@ -100,9 +99,7 @@ export const PRESETS: Record<
   'paper-b-two-feet': {
     description: 'paper-b-feet where a step also counts only on at most two limbs (our extension, for --world authors)',
     overrides: {
-      population: 1000,
-      elite: 25,
-      generations: 10,
+      ...PAPER_B_SIZE,
       minScore: 0.028,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'two-limbs' },
     },
@@ -112,9 +109,7 @@ export const PRESETS: Record<
   'paper-b-feet-upright': {
     description: 'paper-b-feet where a creature that falls and stays down scores 0, as in upright (our extension, for --world authors)',
     overrides: {
-      population: 1000,
-      elite: 25,
-      generations: 10,
+      ...PAPER_B_SIZE,
       // metric world: under these rules fewer than 20% of random creatures score at all; accept any that does
       minScore: 1e-6,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs', mustEndUpright: true },
@@ -125,9 +120,7 @@ export const PRESETS: Record<
   'paper-b-head-on-top': {
     description: 'paper-b-feet-upright where a step counts only while the head is the highest box (our extension, for --world authors)',
     overrides: {
-      population: 1000,
-      elite: 25,
-      generations: 10,
+      ...PAPER_B_SIZE,
       minScore: 1e-6,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs', mustEndUpright: true, headOnTop: true },
     },
@@ -138,9 +131,7 @@ export const PRESETS: Record<
   'paper-b-capped': {
     description: 'paper-b-head-on-top where the area weighs a step by min(z, z0): standing up taller than at the start earns nothing (our extension, for --world authors)',
     overrides: {
-      population: 1000,
-      elite: 25,
-      generations: 10,
+      ...PAPER_B_SIZE,
       minScore: 1e-6,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'limbs', mustEndUpright: true, headOnTop: true, capHeight: true },
     },
@@ -151,9 +142,7 @@ export const PRESETS: Record<
   'paper-b-capped-two-feet': {
     description: 'paper-b-capped where a step counts only on at most two limbs, as in paper-b-two-feet (our extension, for --world authors)',
     overrides: {
-      population: 1000,
-      elite: 25,
-      generations: 10,
+      ...PAPER_B_SIZE,
       minScore: 1e-6,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'two-limbs', mustEndUpright: true, headOnTop: true, capHeight: true },
     },
