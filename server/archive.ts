@@ -366,6 +366,22 @@ export class Archive {
     if (r.changes === 0) throw new Error(`no run ${id}`);
   }
 
+  /**
+   * Breeds a run for more generations: only `generations` changes, and nothing a creature is scored
+   * by depends on it (θ's schedule has its own `fitness.plannedGenerations`), so the extended run
+   * holds what a run created with the larger count would, creature for creature.
+   */
+  extendRun(id: number, generations: number): RunRecord {
+    const run = this.getRun(id);
+    if (!run) throw new Error(`no run ${id}`);
+    if (!Number.isInteger(generations) || generations <= run.params.generations) {
+      throw new RangeError(`generations must be an integer above the run's ${run.params.generations}, got ${generations}`);
+    }
+    const params = evolutionParamsSchema.parse({ ...run.params, generations });
+    this.stmt.setParams.run(JSON.stringify(params), now(), id);
+    return this.getRun(id)!;
+  }
+
   /** Deletes a run with its creatures and statistics. */
   deleteRun(id: number): void {
     this.stmt.deleteRun.run(id);
@@ -699,6 +715,7 @@ function prepareStatements(db: Database.Database) {
     setStatus: db.prepare(`UPDATE runs SET status = ?, updated_at = ? WHERE id = ?`),
     setStatusNote: db.prepare(`UPDATE runs SET status = ?, note = ?, updated_at = ? WHERE id = ?`),
     touchRun: db.prepare(`UPDATE runs SET updated_at = ? WHERE id = ?`),
+    setParams: db.prepare(`UPDATE runs SET params = ?, updated_at = ? WHERE id = ?`),
     deleteRun: db.prepare(`DELETE FROM runs WHERE id = ?`),
     insertCreature: db.prepare(
       `INSERT INTO creatures (run_id, generation, idx, genome, fitness, area, damage, steps, sim_seconds, limbs,

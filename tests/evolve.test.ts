@@ -196,6 +196,37 @@ describe('evolution', () => {
     expect(readFileSync(join(out, 'contributions.png')).subarray(1, 4).toString()).toBe('PNG');
   }, 600_000);
 
+  it('a finished run bred for more generations holds what a run created with them would, bit for bit', async () => {
+    const params = presetParams('quick', { population: 8, elite: 2, generations: 2 });
+    const fresh = join(dir, 'fresh-2.db');
+    const extended = join(dir, 'extended-1-2.db');
+    for (const [db, generations] of [[fresh, 2], [extended, 1]] as const) {
+      const archive = Archive.open(db);
+      const run = archive.createRun({ preset: 'quick', seed: 5, params: { ...params, generations } });
+      expect((await evolve({ archive, evaluator: new InlineEvaluator(), kernel, runId: run.id })).status).toBe('finished');
+      archive.close();
+    }
+    const before = snapshot(extended, 1);
+    expect(before.counts).toHaveLength(2);
+    expect(cli(['resume', '1', '--db', extended]).stderr).toMatch(/already finished \(--generations G breeds it further\)/);
+    for (const [g, msg] of [['1', /more than run 1's 1, got 1/], ['x', /--generations must be an integer/], ['200000', /between 1 and 100000/]] as const) {
+      const r = cli(['resume', '1', '--generations', g, '--db', extended]);
+      expect(r.status, g).toBe(2);
+      expect(r.stderr).toMatch(msg);
+    }
+    expect(snapshot(extended, 1)).toEqual(before); // a refused extension changes nothing
+    const r = cli(['resume', '1', '--generations', '2', '--workers', '1', '--db', extended]);
+    expect(r.status, r.stderr).toBe(0);
+    expect(JSON.parse(r.stdout)).toMatchObject({ runId: 1, status: 'finished', generations: 3 });
+    const a = snapshot(fresh, 1);
+    const b = snapshot(extended, 1);
+    expect(b.creatures).toEqual(a.creatures);
+    expect(b.stats).toEqual(a.stats);
+    const check = Archive.open(extended);
+    expect(check.getRun(1)!.params).toEqual(params);
+    check.close();
+  }, 300_000);
+
   it('rejects bad command lines with a message', () => {
     const db = join(dir, 'bad.db');
     for (const [args, msg] of [

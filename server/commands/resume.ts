@@ -1,11 +1,16 @@
-/** `upright resume`: continue a halted run. */
-import { UsageError, command, idArgument, openEvaluator, redisOption, runWithPool, withArchive, workersOption } from './common.ts';
+/** `upright resume`: continue a halted run, or breed a run for more generations. */
+import { MAX_RUN_CREATURES } from '../../shared/api.ts';
+import { UsageError, command, idArgument, intOption, openEvaluator, redisOption, runWithPool, withArchive, workersOption } from './common.ts';
 
 export default command({
   name: 'resume',
   args: 'RUN_ID',
-  help: ['continue a halted run where it stopped'],
+  help: [
+    'continue a halted run where it stopped',
+    '(--generations G: breed it, finished or not, until generation G; it then holds what evolve --generations G would have bred)',
+  ],
   options: {
+    generations: { type: 'string', value: 'G', help: "generations bred after generation 0, more than the run's (default: the run's own)" },
     workers: { type: 'string', value: 'W', help: 'threads of the local pool (default: one per core)' },
     db: { type: 'string', value: 'PATH', help: 'the archive (default data/upright.db)' },
     redis: { type: 'string', value: 'URL', help: 'evaluate on the workers of this Redis queue (docs/scale-out.md)' },
@@ -17,8 +22,21 @@ export default command({
     await withArchive(values.db, async (archive, db) => {
       const run = archive.getRun(runId);
       if (!run) throw new UsageError(`no run ${runId} in ${db}`);
+      if (values.generations !== undefined) {
+        const g = intOption(values.generations, 'generations', undefined, 1, 100_000);
+        if (g <= run.params.generations) {
+          throw new UsageError(`--generations must be more than run ${runId}'s ${run.params.generations}, got ${g}`);
+        }
+        if (run.params.population * g > MAX_RUN_CREATURES) {
+          throw new UsageError(
+            `--generations: population × generations must not exceed ${MAX_RUN_CREATURES.toLocaleString('en')} (got ${run.params.population} × ${g})`,
+          );
+        }
+        archive.extendRun(runId, g);
+      } else if (run.status === 'finished') {
+        throw new UsageError(`run ${runId} is already finished (--generations G breeds it further)`);
+      }
       // Unlike the server (RunManager.resume), the command line also resumes a stopped run.
-      if (run.status === 'finished') throw new UsageError(`run ${runId} is already finished`);
       await runWithPool(archive, runId, await openEvaluator(workers, redis));
     });
   },
