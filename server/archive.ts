@@ -14,6 +14,7 @@ import type { GaitFigures } from '../shared/fitness.ts';
 import { type Genome, encodeGenome, parseGenome } from '../shared/genome.ts';
 import { type EvolutionParams, evolutionParamsSchema } from '../shared/evolution.ts';
 import { RUN_STATUSES, type RunStatus } from '../shared/run-params.ts';
+import { MAX_RUN_CREATURES } from '../shared/api.ts';
 
 export { RUN_STATUSES, type RunStatus };
 
@@ -375,7 +376,12 @@ export class Archive {
     const run = this.getRun(id);
     if (!run) throw new Error(`no run ${id}`);
     if (!Number.isInteger(generations) || generations <= run.params.generations) {
-      throw new RangeError(`generations must be an integer above the run's ${run.params.generations}, got ${generations}`);
+      throw new RangeError(`generations must be more than run ${id}'s ${run.params.generations}, got ${generations}`);
+    }
+    if (run.params.population * generations > MAX_RUN_CREATURES) {
+      throw new RangeError(
+        `generations: population × generations must not exceed ${MAX_RUN_CREATURES.toLocaleString('en')} (got ${run.params.population} × ${generations})`,
+      );
     }
     const params = evolutionParamsSchema.parse({ ...run.params, generations });
     this.stmt.setParams.run(JSON.stringify(params), now(), id);

@@ -1,5 +1,4 @@
 /** `upright resume`: continue a halted run, or breed a run for more generations. */
-import { MAX_RUN_CREATURES } from '../../shared/api.ts';
 import { UsageError, command, idArgument, intOption, openEvaluator, redisOption, runWithPool, withArchive, workersOption } from './common.ts';
 
 export default command({
@@ -24,15 +23,12 @@ export default command({
       if (!run) throw new UsageError(`no run ${runId} in ${db}`);
       if (values.generations !== undefined) {
         const g = intOption(values.generations, 'generations', undefined, 1, 100_000);
-        if (g <= run.params.generations) {
-          throw new UsageError(`--generations must be more than run ${runId}'s ${run.params.generations}, got ${g}`);
+        try {
+          archive.extendRun(runId, g);
+        } catch (e) {
+          if (e instanceof RangeError) throw new UsageError(`--${e.message}`);
+          throw e;
         }
-        if (run.params.population * g > MAX_RUN_CREATURES) {
-          throw new UsageError(
-            `--generations: population × generations must not exceed ${MAX_RUN_CREATURES.toLocaleString('en')} (got ${run.params.population} × ${g})`,
-          );
-        }
-        archive.extendRun(runId, g);
       } else if (run.status === 'finished') {
         throw new UsageError(`run ${runId} is already finished (--generations G breeds it further)`);
       }
