@@ -35,7 +35,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /** paper-b's population, elite and generations, which every preset built on it keeps. */
@@ -145,6 +145,16 @@ export const PRESETS: Record<
       ...PAPER_B_SIZE,
       minScore: 1e-6,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'two-limbs', mustEndUpright: true, headOnTop: true, capHeight: true },
+    },
+    printedMinScore: 1e-6,
+  },
+  // Decided after change 7's census (docs/RESULTS.md): its best stand on one or two limbs, then rest their torso on the ground.
+  'paper-b-ends-on-feet': {
+    description: 'paper-b-capped-two-feet where a creature whose torso or head is on the ground at the end scores 0 (our extension, for --world authors)',
+    overrides: {
+      ...PAPER_B_SIZE,
+      minScore: 1e-6,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'two-limbs', mustEndUpright: true, headOnTop: true, capHeight: true, mustEndOnFeet: true },
     },
     printedMinScore: 1e-6,
   },

@@ -185,6 +185,8 @@ export const FITNESS_PARAMS = group({
   headOnTop: bool({ optional: true, source: 'choice', label: 'head on top', help: "a scored step counts only while no box's centre is above the head's (the gait rules' highest box); one that breaks it counts as if the head were below the threshold" }),
   // off in the paper presets; issue 13 item 7, change 5
   capHeight: bool({ optional: true, source: 'choice', label: 'height capped at z0', help: 'the area weighs a counted step by min(z, z0) instead of z: a head raised above its starting height earns no more than one kept there' }),
+  // off in the paper presets; issue 13 item 7, change 8
+  mustEndOnFeet: bool({ optional: true, source: 'choice', label: 'ends on its feet', help: 'a creature whose TORSO or HEAD box touches the ground at the end scores 0, flagged fell (what mustEndUpright misses: a torso resting on the ground with the head still above the threshold)' }),
 });
 
 export const EVOLUTION_PARAMS = group({

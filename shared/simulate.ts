@@ -413,7 +413,7 @@ export class Simulation {
       this.earlyStopped = this.fitness.result().fitness < this.earlyStopMinScore;
     }
     if (this.stepIndex >= this.totalSteps || this.earlyStopped) {
-      if (!this.earlyStopped && this.params.fitness.mustEndUpright && this.stepIndex > this.settleSteps) this.checkUpright();
+      if (!this.earlyStopped && this.stepIndex > this.settleSteps) this.checkEnd();
       this.done = true;
       return false;
     }
@@ -433,11 +433,18 @@ export class Simulation {
     this.readState();
   }
 
-  private checkUpright(): void {
+  /** The end-of-evaluation rules (mustEndUpright, mustEndOnFeet): a creature that breaks one scores 0, flagged 'fell'. */
+  private checkEnd(): void {
+    const { mustEndUpright, mustEndOnFeet, delta } = this.params.fitness;
     const z0 = this.fitness.headStart;
-    const floor = (1 - this.params.fitness.delta) * z0;
-    if (this.head[1] < floor) {
+    const floor = (1 - delta) * z0;
+    if (mustEndUpright && this.head[1] < floor) {
       this.flag('fell', `the head ended at ${this.head[1].toFixed(3)} m, below the threshold ${floor.toFixed(3)} m (z0 ${z0.toFixed(3)} m)`);
+      return;
+    }
+    if (mustEndOnFeet) {
+      const down = this.body.limbs.flatMap((l, i) => (l.type !== 'LIMB' && this.touching[i] ? [`${l.type} (box ${i})`] : []));
+      if (down.length) this.flag('fell', `it ended with its ${down.join(' and ')} on the ground`);
     }
   }
 

@@ -147,6 +147,44 @@ describe('adversarial genomes', () => {
   });
 });
 
+describe('mustEndOnFeet: the torso or head on the ground at the end scores 0', () => {
+  it("catches change 7's best, whose torso comes to rest on the ground with its head above the threshold", () => {
+    const { fx, genome, params: archived } = loadFixture('sitter');
+    const plain = evaluate(e, genome, archived);
+    expect(plain.fitness).toBe(fx.archivedFitness); // it replays as archived: mustEndUpright lets it through
+    expect(plain.flags).toEqual([]);
+    const onFeet = evaluate(e, genome, { ...archived, fitness: { ...archived.fitness, mustEndOnFeet: true } });
+    expect(onFeet.flags).toEqual(['fell']);
+    expect(onFeet.fitness).toBe(0);
+    expect(onFeet.notes[0]).toMatch(/^it ended with its TORSO \(box 0\)/);
+    expect(onFeet.steps).toBe(plain.steps); // judged at the end, not earlier
+    expect(onFeet.gait).toEqual(plain.gait);
+  });
+
+  it('leaves a creature that ends with only limbs on the ground exactly as it was', () => {
+    const params = evaluationParams({ fitness: { baseSeconds: 3 } });
+    const strict = { ...params, fitness: { ...params.fitness, mustEndOnFeet: true } };
+    let down = 0, up = 0;
+    for (let i = 0; i < 20; i++) {
+      const g = randomGenome(Rng.from(78, i), e.kernel).genome;
+      const a = evaluate(e, g, params);
+      const b = evaluate(e, g, strict);
+      if (a.flags.length) continue;
+      if (b.flags.includes('fell')) {
+        down++;
+        expect(b.fitness).toBe(0);
+        expect(b.notes.join(' ')).toMatch(/(TORSO|HEAD) \(box \d+\)[^]*on the ground/);
+      } else {
+        up++;
+        expect(b).toEqual(a);
+      }
+    }
+    // both outcomes occur among random creatures, so the rule is tested both ways
+    expect(down).toBeGreaterThan(0);
+    expect(up).toBeGreaterThan(0);
+  });
+});
+
 describe("falling against walking under the paper's own fitness", () => {
 
   it('paper-b generation 10 scores the stepper (upright run) above the toppler (paper-b run): toppling is where the search stopped, not what the fitness prefers', () => {
