@@ -301,6 +301,21 @@ function checkFinite(name: string, v: number | null): void {
   if (v !== null && !Number.isFinite(v)) throw new RangeError(`${name} must be a finite number, got ${v}`);
 }
 
+/**
+ * Why `run` cannot be bred on to `generations` (the rules of Archive.extendRun), or null when it
+ * can: for a caller that must refuse before it changes anything else (the server checks its
+ * capacity between this and extendRun).
+ */
+export function extensionError(run: RunRecord, generations: number): string | null {
+  if (!Number.isInteger(generations) || generations <= run.params.generations) {
+    return `generations must be more than run ${run.id}'s ${run.params.generations}, got ${generations}`;
+  }
+  if (run.params.population * generations > MAX_RUN_CREATURES) {
+    return `generations: population × generations must not exceed ${MAX_RUN_CREATURES.toLocaleString('en')} (got ${run.params.population} × ${generations})`;
+  }
+  return null;
+}
+
 export class Archive {
   private readonly db: Database.Database;
   private readonly stmt: ReturnType<typeof prepareStatements>;
@@ -375,14 +390,8 @@ export class Archive {
   extendRun(id: number, generations: number): RunRecord {
     const run = this.getRun(id);
     if (!run) throw new Error(`no run ${id}`);
-    if (!Number.isInteger(generations) || generations <= run.params.generations) {
-      throw new RangeError(`generations must be more than run ${id}'s ${run.params.generations}, got ${generations}`);
-    }
-    if (run.params.population * generations > MAX_RUN_CREATURES) {
-      throw new RangeError(
-        `generations: population × generations must not exceed ${MAX_RUN_CREATURES.toLocaleString('en')} (got ${run.params.population} × ${generations})`,
-      );
-    }
+    const refused = extensionError(run, generations);
+    if (refused) throw new RangeError(refused);
     const params = evolutionParamsSchema.parse({ ...run.params, generations });
     this.stmt.setParams.run(JSON.stringify(params), now(), id);
     return this.getRun(id)!;

@@ -1,11 +1,11 @@
 /**
  * Runs belong to the server, not to a page: the RunManager starts, pauses,
- * resumes and stops evolutions in this process (one shared evaluator), and
+ * resumes, extends and stops evolutions in this process (one shared evaluator), and
  * keeps a short numbered event log per run for Server-Sent Events.
  */
 import { EventEmitter } from 'node:events';
 import { z } from 'zod';
-import type { Archive, RunRecord } from './archive.ts';
+import { type Archive, type RunRecord, extensionError } from './archive.ts';
 import { DomainError } from './errors.ts';
 import type { Evaluator } from './evaluator.ts';
 import { evolve, type Progress } from './evolve.ts';
@@ -192,6 +192,38 @@ export class RunManager {
     }
     if (this.active.has(runId)) return this.archive.getRun(runId)!;
     this.checkCapacity();
+    this.launch(runId);
+    return this.archive.getRun(runId)!;
+  }
+
+  /**
+   * Raises the run's generation count to `generations` and breeds it on, whatever it halted as
+   * (paused, stopped, finished, failed): the run then holds what a run created with that count
+   * would. Everything is checked before the archive changes, so a refusal leaves the run as it was.
+   */
+  extend(runId: number, generations: number): RunRecord {
+    const run = this.get(runId);
+    // launch() would not start it, and the raised count would leave it looking finished short of it
+    if (this.closed) throw new DomainError('unavailable', `the server is shutting down: extend run ${runId} once it is up again`);
+    const a = this.active.get(runId);
+    // an evolution reads the count once, as it starts: raised under it, the run would end "finished" at the old count
+    if (a) {
+      const doing = a.stopping ? 'stopping' : a.controller.signal.aborted ? 'pausing' : 'evolving';
+      throw new DomainError('conflict', `run ${runId} is ${doing}: ${doing === 'evolving' ? 'pause it first, then extend it' : 'wait until it has, then extend it'}`);
+    }
+    // a gallery run keeps only some creatures of each generation, too few to breed the next one from
+    const last = this.archive.generationStats(runId).filter((s) => s.complete).at(-1);
+    const held = last ? this.archive.countCreatures(runId, last.generation) : 0;
+    if (last && held < run.params.population) {
+      throw new DomainError(
+        'conflict',
+        `run ${runId} holds only ${held} of generation ${last.generation}'s ${run.params.population} creatures (an excerpt, as gallery runs are): it cannot be bred further`,
+      );
+    }
+    const refused = extensionError(run, generations);
+    if (refused) throw new DomainError('invalid', refused, 'generations');
+    this.checkCapacity();
+    this.archive.extendRun(runId, generations);
     this.launch(runId);
     return this.archive.getRun(runId)!;
   }

@@ -37,6 +37,15 @@ export const createRunSchema = z
   });
 export type CreateRunRequest = z.infer<typeof createRunSchema>;
 
+/**
+ * POST /api/runs/:id/extend: the generation count G to breed the run on to, within the bounds
+ * `generations` has on POST /api/runs: an extended run holds what a run created with G would, so
+ * the API extends a run only as far as it could have created one. That G is more than the run's
+ * own count and that population × G ≤ MAX_RUN_CREATURES are the archive's rules (extendRun).
+ */
+export const extendRunSchema = z.object({ generations: apiShape().generations.unwrap() }).strict();
+export type ExtendRunRequest = z.infer<typeof extendRunSchema>;
+
 /** `progress` events: generation-0 screening (tried/accepted) or a generation's evaluation (evaluated/target), with an ETA for the generation. */
 export const progressEventSchema = z.object({
   runId: int,

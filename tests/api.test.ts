@@ -24,6 +24,7 @@ import { call, rawRequest, tempDir, waitFor } from './helpers/server.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
 import { sampleCreature } from './fixtures/archive-creatures.ts';
 import { presetParams } from '../shared/evolution.ts';
+import { importGalleryFile } from '../server/gallery.ts';
 
 const tmp = tempDir('upright-api-');
 const clientDir = join(tmp.dir, 'client');
@@ -35,6 +36,7 @@ let done: { id: number };
 /** The run that evolves while they are answered. */
 let live: { id: number };
 const MAIN = { preset: 'quick', population: 8, generations: 3, seed: 3 } as const;
+const GALLERY = join(__dirname, '../public/gallery.json.gz');
 
 beforeAll(async () => {
   // a stand-in client, and a file next to it that must never be served
@@ -394,5 +396,96 @@ describe('a run\'s creature list', () => {
     } finally {
       await s.close();
     }
+  });
+});
+
+describe('POST /api/runs/:id/extend', () => {
+  const SMALL = { preset: 'quick', population: 3, elite: 1, seed: 12 } as const;
+  /** What a refusal must leave as it was. */
+  const state = async (id: number) => {
+    const r = (await call(base, 'GET', `/api/runs/${id}`)).body;
+    return { status: r.status, params: r.params, creatures: await creatureCount(id), generations: (await call(base, 'GET', `/api/runs/${id}/generations`)).body };
+  };
+  /** Each creature's place, making and score: equal for two runs that bred the same creatures. */
+  const bred = async (id: number) =>
+    creatureListSchema.parse((await call(base, 'GET', `/api/runs/${id}/creatures?sort=generation&limit=1000`)).body).map((c) => [c.generation, c.index, c.operator, c.elite, c.fitness]);
+
+  it('breeds a finished run on to generation G, the same creatures as a run created with G, and refuses bad requests changing nothing', async () => {
+    const created = await call(base, 'POST', '/api/runs', { json: { ...SMALL, generations: 1 } });
+    const id = created.body.id as number;
+    await waitFor('the run to finish', async () => (await call(base, 'GET', `/api/runs/${id}`)).body.status === 'finished');
+    // a run the server never evolves, big enough that population × G passes the cap before G passes 1000
+    const wide = server.archive.createRun({ preset: 'quick', seed: 1, params: presetParams('quick', { population: 5000, generations: 1 }) });
+    server.archive.setRunStatus(wide.id, 'stopped');
+    const before = await state(id);
+    const wideBefore = await state(wide.id);
+
+    type Case = { name: string; path?: string; json?: unknown; raw?: string; status: number; field?: string; message: RegExp };
+    const cases: Case[] = [
+      { name: 'G equal to the run\'s', json: { generations: 1 }, status: 400, field: 'generations', message: new RegExp(`more than run ${id}'s 1, got 1`) },
+      { name: 'G below the run\'s', json: { generations: 0 }, status: 400, field: 'generations', message: /generations/ },
+      { name: 'G fractional', json: { generations: 2.5 }, status: 400, field: 'generations', message: /expected int/ },
+      { name: 'G a string', json: { generations: '3' }, status: 400, field: 'generations', message: /expected number/ },
+      { name: 'G over the bound of POST /api/runs', json: { generations: 1001 }, status: 400, field: 'generations', message: /<=1000/ },
+      { name: 'population × G over the cap', path: `/api/runs/${wide.id}/extend`, json: { generations: 201 }, status: 400, field: 'generations', message: /population × generations must not exceed 1,000,000 \(got 5000 × 201\)/ },
+      { name: 'no generations', json: {}, status: 400, field: 'generations', message: /expected number/ },
+      { name: 'an empty body', raw: '', status: 400, field: 'generations', message: /expected number/ },
+      { name: 'another field too', json: { generations: 3, population: 5 }, status: 400, field: 'population', message: /unknown field/ },
+      { name: 'a JSON array', json: [3], status: 400, field: 'body', message: /expected object/ },
+      { name: 'unknown run', path: '/api/runs/99999/extend', json: { generations: 3 }, status: 404, field: 'id', message: /no run with id 99999/ },
+      { name: 'malformed id', path: '/api/runs/x1/extend', json: { generations: 3 }, status: 400, field: 'id', message: /id must be a positive integer/ },
+    ];
+    for (const c of cases) {
+      const r = await call(base, 'POST', c.path ?? `/api/runs/${id}/extend`, c.raw === undefined ? { json: c.json } : { raw: c.raw, headers: { 'content-type': 'application/json' } });
+      const where = `${c.name} → ${r.status} ${r.text.slice(0, 200)}`;
+      expect(r.status, where).toBe(c.status);
+      expect(r.body.field, where).toBe(c.field);
+      expect(r.body.error, where).toMatch(c.message);
+    }
+    expect(await state(id)).toEqual(before);
+    expect(await state(wide.id)).toEqual(wideBefore);
+    expect(server.manager.isActive(wide.id)).toBe(false);
+
+    const r = await call(base, 'POST', `/api/runs/${id}/extend`, { json: { generations: 3 } });
+    expect(r.status, r.text).toBe(200);
+    expect(runSchema.parse(r.body)).toMatchObject({ id, status: 'running', active: true, params: { ...before.params, generations: 3 } });
+    await waitFor('the extended run to finish', async () => (await call(base, 'GET', `/api/runs/${id}`)).body.status === 'finished');
+    const gens = generationStatsListSchema.parse((await call(base, 'GET', `/api/runs/${id}/generations`)).body);
+    expect(gens.map((g) => [g.generation, g.evaluated, g.complete])).toEqual([0, 1, 2, 3].map((g) => [g, 3, true]));
+    expect((await call(base, 'GET', `/api/runs/${id}`)).body.generationsDone).toBe(4);
+
+    const fresh = await call(base, 'POST', '/api/runs', { json: { ...SMALL, generations: 3 } });
+    await waitFor('the fresh run to finish', async () => (await call(base, 'GET', `/api/runs/${fresh.body.id}`)).body.status === 'finished');
+    expect(await bred(id)).toEqual(await bred(fresh.body.id));
+  });
+
+  it('refuses a run evolving in the server (pause it first) and a gallery excerpt with 409, changing nothing', async () => {
+    // long enough to be evolving still when asked; stopped in the end
+    const created = await call(base, 'POST', '/api/runs', { json: { preset: 'quick', population: 20, generations: 50, seed: 4 } });
+    const id = created.body.id as number;
+    await waitFor('a creature', async () => (await creatureCount(id)) > 0);
+    const r = await call(base, 'POST', `/api/runs/${id}/extend`, { json: { generations: 60 } });
+    expect(r.status, r.text).toBe(409);
+    expect(r.body.error).toMatch(new RegExp(`run ${id} is evolving: pause it first`));
+    const now = (await call(base, 'GET', `/api/runs/${id}`)).body;
+    expect(now).toMatchObject({ status: 'running', active: true, params: { generations: 50 } });
+    // paused, the same request is taken, and the run evolves on
+    expect((await call(base, 'POST', `/api/runs/${id}/pause`)).body.status).toBe('paused');
+    const n = await creatureCount(id);
+    const ok = await call(base, 'POST', `/api/runs/${id}/extend`, { json: { generations: 60 } });
+    expect(ok.status, ok.text).toBe(200);
+    expect(ok.body).toMatchObject({ status: 'running', active: true, params: { generations: 60 } });
+    await waitFor('more creatures', async () => (await creatureCount(id)) > n);
+    expect((await call(base, 'POST', `/api/runs/${id}/stop`)).body.status).toBe('stopped');
+
+    // a gallery run holds only some creatures of each generation: the next one could not be bred from them
+    const [galleryRun] = importGalleryFile(server.archive, GALLERY).runs;
+    const before = await state(galleryRun);
+    const note = (await call(base, 'GET', `/api/runs/${galleryRun}`)).body.note;
+    const g = await call(base, 'POST', `/api/runs/${galleryRun}/extend`, { json: { generations: before.params.generations + 1 } });
+    expect(g.status, g.text).toBe(409);
+    expect(g.body.error).toMatch(/excerpt/);
+    expect(await state(galleryRun)).toEqual(before);
+    expect((await call(base, 'GET', `/api/runs/${galleryRun}`)).body.note).toBe(note);
   });
 });

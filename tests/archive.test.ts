@@ -253,6 +253,25 @@ describe('archive', () => {
     });
   });
 
+  it('extendRun refuses population × generations over MAX_RUN_CREATURES and a count not above the run\'s, changing nothing', () => {
+    withArchive((a) => {
+      const params = presetParams('quick', { population: 1000 }); // generations 3
+      const run = a.createRun({ preset: 'quick', seed: 1, params });
+      for (const [g, message] of [
+        [1001, /population × generations must not exceed 1,000,000 \(got 1000 × 1001\)/],
+        [3, new RegExp(`more than run ${run.id}'s 3, got 3`)],
+        [2, /more than/],
+        [3.5, /more than/],
+      ] as const) {
+        expect(() => a.extendRun(run.id, g), String(g)).toThrow(RangeError);
+        expect(() => a.extendRun(run.id, g), String(g)).toThrow(message);
+        expect(a.getRun(run.id), String(g)).toStrictEqual(run);
+      }
+      // the cap itself is allowed, and only the count changes
+      expect(a.extendRun(run.id, 1000).params).toStrictEqual({ ...params, generations: 1000 });
+    });
+  });
+
   it('deletes a run with its creatures, statistics and screening', () => {
     withArchive((a) => {
       const run = a.createRun({ preset: 'p', seed: 1, params: QUICK });

@@ -2,7 +2,8 @@
  * The dashboard in headless Chromium (Debian's /usr/bin/chromium through
  * playwright-core; no browser is downloaded) against a real server with the
  * built client: start a quick run from the form, watch the progress bar and
- * the chart advance, open the best creature in the viewer.
+ * the chart advance, open the best creature in the viewer, breed a finished
+ * run on.
  */
 import { join } from 'node:path';
 import type { Browser } from 'playwright-core';
@@ -168,6 +169,47 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
     await page.close();
   });
 
+  it('breeds a finished run on from its page: the server\'s refusal shown inline, then the run running again to the new generation', async () => {
+    const created = await call(server.url, 'POST', '/api/runs', { json: { preset: 'quick', population: 4, elite: 1, generations: 1, seed: 8 } });
+    const id = created.body.id as number;
+    await waitFor('the run to finish', async () => (await call(server.url, 'GET', `/api/runs/${id}`)).body.status === 'finished');
+    const page = await browser.newPage();
+    const errors = collectPageErrors(page);
+    await page.goto(`${server.url}/?run=${id}`);
+    await page.locator('[data-testid="run-view"][data-status="finished"]').waitFor();
+    const input = page.getByTestId('run-extend-generations');
+    await input.waitFor();
+    expect(await input.inputValue()).toBe('11'); // the run's 1, and 10 more
+    // every status the view shows from here on
+    await page.evaluate(() => {
+      const w = window as unknown as { statuses: string[] };
+      const view = document.querySelector('[data-testid="run-view"]')!;
+      w.statuses = [];
+      new MutationObserver(() => w.statuses.push(view.getAttribute('data-status')!)).observe(view, { attributes: true, attributeFilter: ['data-status'] });
+    });
+
+    await input.fill('1');
+    await page.getByTestId('run-extend').click();
+    await expect.poll(() => page.getByTestId('run-extend-error').textContent()).toMatch(new RegExp(`generations must be more than run ${id}'s 1, got 1`));
+    expect((await call(server.url, 'GET', `/api/runs/${id}`)).body).toMatchObject({ status: 'finished', params: { generations: 1 } });
+
+    await input.fill('3');
+    await page.getByTestId('run-extend').click();
+    // built again for the new count: 4 generations (0–3), all done, and the control proposes 13
+    await expect.poll(() => page.getByTestId('run-progress-text').textContent(), { timeout: 120_000 }).toMatch(/^4 of 4 generations done \(0–3\)/);
+    await page.locator('[data-testid="run-view"][data-status="finished"]').waitFor();
+    await expect.poll(() => page.getByTestId('chart').getAttribute('data-points')).toBe('4');
+    expect(await page.getByTestId('run-extend-generations').inputValue()).toBe('13');
+    expect(await page.getByTestId('run-extend-error').isHidden()).toBe(true);
+    const statuses = (await page.evaluate(() => (window as unknown as { statuses: string[] }).statuses)) as string[];
+    expect(statuses).toContain('running');
+    expect(statuses.at(-1)).toBe('finished');
+    expect((await call(server.url, 'GET', `/api/runs/${id}`)).body).toMatchObject({ status: 'finished', generationsDone: 4, params: { generations: 3 } });
+    // the refusal asked for, which Chromium logs, and nothing else
+    expect(unexpected(errors)).toEqual(['console.error: Failed to load resource: the server responded with a status of 400 (Bad Request)']);
+    await page.close();
+  });
+
   it('?run= that names no run says so instead of showing another run', async () => {
     const page = await browser.newPage();
     const errors = collectPageErrors(page);
@@ -201,11 +243,13 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
     await page.getByTestId('run-resume').click();
     await page.locator('[data-testid="run-view"][data-status="running"]').waitFor();
     await page.locator('[data-testid="progress"][data-phase="generation"]').waitFor();
+    expect(await page.getByTestId('run-extend-form').isHidden()).toBe(true); // a running run is not bred on
     const evaluated = Number(await page.getByTestId('progress').getAttribute('data-evaluated'));
     await waitFor('the bar to move', async () => Number(await page.getByTestId('progress').getAttribute('data-evaluated')) !== evaluated);
     await page.getByTestId('run-pause').click();
     await page.locator('[data-testid="run-view"][data-status="paused"]').waitFor();
     expect((await call(server.url, 'GET', `/api/runs/${id}`)).body).toMatchObject({ status: 'paused', active: false });
+    expect(await page.getByTestId('run-extend-form').isVisible()).toBe(true);
     page.once('dialog', (d) => void d.accept());
     await page.getByTestId('run-stop').click();
     await page.locator('[data-testid="run-view"][data-status="stopped"]').waitFor();

@@ -75,6 +75,8 @@ describe.skipIf(SKIP)('the gallery in the dashboard', () => {
     expect(await page.locator('[data-testid="run-view"] h2').textContent()).toBe(`Run #${first.id} · The tiny walker`);
     expect(await page.getByTestId('gallery-intro').textContent()).toMatch(/Two generations of six\..*not the whole run/);
     expect(await page.getByTestId('run-note').isHidden()).toBe(true);
+    // an excerpt is too few creatures to breed on from: no "breed on" control (the server refuses it too)
+    expect(await page.getByTestId('run-extend-form').isHidden()).toBe(true);
     await expect.poll(() => page.getByTestId('chart').getAttribute('data-points')).toBe('3');
     expect(await page.getByTestId('run-progress-text').textContent()).toMatch(/^3 of 3 generations done/);
     const links = page.locator('[data-testid="best-creatures"] [data-testid="best-creature-link"]');

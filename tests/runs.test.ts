@@ -1,6 +1,6 @@
 /**
- * The RunManager (server/runs.ts) under requests that overlap: pause, resume
- * and stop of one run arriving while the creatures in flight settle. The
+ * The RunManager (server/runs.ts) under requests that overlap: pause, resume,
+ * stop and extend of one run arriving while the creatures in flight settle. The
  * evaluator here holds its batch until the test releases it, so the overlap
  * is by construction, not by timing.
  */
@@ -85,6 +85,33 @@ describe('RunManager', () => {
     await paused;
     expect((await resumed).status).toBe('running');
     await waitFor('the run to finish', () => archive.getRun(run.id)!.status === 'finished');
+    await runs.close();
+    archive.close();
+  });
+
+  it('an extend sent while a pause settles is refused, changing nothing; once paused, it breeds the run on', async () => {
+    const archive = Archive.open(join(tmp.dir, 'pause-extend.db'));
+    const g = gated();
+    const runs = new RunManager(archive, g.evaluator, kernel);
+    const run = runs.create({ preset: 'quick', population: 4, elite: 1, generations: 1, seed: 3 });
+    await waitFor('the first batch in the evaluator', () => g.calls() === 1);
+    const paused = runs.pause(run.id);
+    const before = archive.getRun(run.id)!;
+    let refused: unknown;
+    try {
+      runs.extend(run.id, 2);
+    } catch (e) {
+      refused = e;
+    }
+    expect(refused).toBeInstanceOf(DomainError);
+    expect((refused as DomainError).kind).toBe('conflict'); // 409 over HTTP
+    expect((refused as DomainError).message).toMatch(/pausing: wait until it has/);
+    expect(archive.getRun(run.id)).toStrictEqual(before);
+    g.release();
+    expect((await paused).status).toBe('paused');
+    expect(runs.extend(run.id, 2)).toMatchObject({ status: 'running', params: { generations: 2 } });
+    await waitFor('the run to finish', () => archive.getRun(run.id)!.status === 'finished');
+    expect(archive.generationStats(run.id).map((s) => [s.generation, s.complete])).toEqual([[0, true], [1, true], [2, true]]);
     await runs.close();
     archive.close();
   });

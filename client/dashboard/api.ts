@@ -6,6 +6,7 @@
 import { ApiError, apiRequest as request, apiUrl } from '../common/api.ts';
 import {
   type CreateRunRequest,
+  type ExtendRunRequest,
   type CreatureGaitDto,
   type CreatureSummaryDto,
   type GenerationStatsDto,
@@ -29,6 +30,8 @@ export const listRuns = (): Promise<RunDto[]> => request(runListSchema, 'runs');
 export const getRun = (id: number): Promise<RunDto> => request(runSchema, `runs/${id}`);
 export const createRun = (r: CreateRunRequest): Promise<RunDto> => request(runSchema, 'runs', post(r));
 export const runAction = (id: number, action: 'pause' | 'resume' | 'stop'): Promise<RunDto> => request(runSchema, `runs/${id}/${action}`, post());
+/** Breeds the run on to generation `generations` (POST /api/runs/:id/extend); the answer is the run, running again. */
+export const extendRun = (id: number, generations: number): Promise<RunDto> => request(runSchema, `runs/${id}/extend`, post({ generations } satisfies ExtendRunRequest));
 export const generations = (id: number): Promise<GenerationStatsDto[]> => request(generationStatsListSchema, `runs/${id}/generations`);
 export const topCreatures = (id: number, limit: number, generation?: number): Promise<CreatureSummaryDto[]> =>
   request(creatureListSchema, `runs/${id}/creatures?sort=fitness&order=desc&limit=${limit}${generation === undefined ? '' : `&generation=${generation}`}`);

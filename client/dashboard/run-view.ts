@@ -1,12 +1,13 @@
 /**
- * One run: its status and controls (pause, resume, stop), live progress from
+ * One run: its status and controls (pause, resume, stop, and breeding a halted
+ * run on to a later generation), live progress from
  * its Server-Sent Events (run-events.ts), the score chart, and its best
  * creatures. A gallery run (an excerpt shipped with the app, shared/gallery.ts) shows its
  * title and description instead of a note.
  */
 import type { GenerationStatsDto, RunDto } from '../../shared/api.ts';
 import { EXCERPT_SENTENCE, galleryNoteOf } from '../../shared/gallery.ts';
-import { ApiError, generations, getRun, runAction, topCreatures } from './api.ts';
+import { ApiError, extendRun, generations, getRun, runAction, topCreatures } from './api.ts';
 import { renderBestByGeneration, renderTop } from './best.ts';
 import { renderChart } from './chart.ts';
 import { fill, h, svg } from './dom.ts';
@@ -15,6 +16,10 @@ import { progressView } from './progress.ts';
 import { type RunEvents, runEvents } from './run-events.ts';
 
 const TERMINAL = new Set(['finished', 'stopped', 'failed']);
+/** Statuses a run can be bred on from (POST /api/runs/:id/extend): any but running. */
+const EXTENDABLE = new Set(['finished', 'stopped', 'paused', 'failed']);
+/** The generation the extend control proposes: this many after the run's last. */
+const EXTEND_BY = 10;
 
 export interface RunView {
   readonly el: HTMLElement;
@@ -26,6 +31,8 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
   let disposed = false;
   let stream: RunEvents | null = null;
   let reloadTimer: ReturnType<typeof setTimeout> | undefined;
+  /** Counts builds of the view: the callbacks of one that was rebuilt (its run's parameters changed) do nothing. */
+  let builds = 0;
 
   const error = h('p', { class: 'form-error', 'data-testid': 'run-error', role: 'alert', hidden: true });
   const showError = (e: unknown) => {
@@ -33,16 +40,21 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
     error.hidden = false;
   };
 
-  (async () => {
+  // The parts built from the run's parameters (the progress bars, the chart's axis, the facts) are built
+  // again when they change, as breeding the run on raises its generation count.
+  const build = async () => {
+    const me = ++builds;
+    const gone = () => disposed || me !== builds;
     let run: RunDto;
     let stats: GenerationStatsDto[];
     try {
       [run, stats] = await Promise.all([getRun(id), generations(id)]);
     } catch (e) {
+      if (gone()) return;
       fill(el, h('p', { class: 'form-error', role: 'alert', 'data-testid': 'run-error' }, e instanceof ApiError && e.status === 404 ? `There is no run ${id}.` : String((e as Error).message)));
       return;
     }
-    if (disposed) return;
+    if (gone()) return;
     const plan = run.params;
     const gallery = galleryNoteOf(run.note);
 
@@ -63,6 +75,17 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
     const pause = h('button', { type: 'button', 'data-testid': 'run-pause' }, 'Pause');
     const resume = h('button', { type: 'button', 'data-testid': 'run-resume' }, 'Resume');
     const stop = h('button', { type: 'button', 'data-testid': 'run-stop', class: 'danger' }, 'Stop');
+    // no client-side bounds beyond a number: the server's rules (more than the run's count, the caps) and its message decide
+    const extendInput = h('input', { type: 'number', step: 1, value: plan.generations + EXTEND_BY, 'data-testid': 'run-extend-generations', 'aria-label': 'generation to breed on to' });
+    const extendButton = h('button', { type: 'submit', 'data-testid': 'run-extend', title: 'breed the run on to this generation' }, '▶');
+    const extendError = h('span', { class: 'form-error', 'data-testid': 'run-extend-error', role: 'alert', hidden: true });
+    const extend = h(
+      'form',
+      { class: 'extend', 'data-testid': 'run-extend-form', novalidate: true, hidden: true },
+      h('label', {}, 'breed on to generation ', extendInput),
+      extendButton,
+      extendError,
+    );
     const progress = progressView(plan.generations, plan.population);
     const chart = svg('svg', { class: 'chart', 'data-testid': 'chart', role: 'img', 'aria-label': 'score per generation: mean ± standard deviation and best' });
     const best = h('div', { 'data-testid': 'best-panel' });
@@ -87,7 +110,7 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
 
     fill(
       el,
-      h('header', { class: 'run-head' }, title, badge, live, h('div', { class: 'controls' }, pause, resume, stop)),
+      h('header', { class: 'run-head' }, title, badge, live, h('div', { class: 'controls' }, pause, resume, stop, extend)),
       intro,
       note,
       error,
@@ -106,6 +129,8 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
       pause.disabled = r.status !== 'running';
       resume.disabled = !(r.status === 'paused' || r.status === 'failed');
       stop.disabled = TERMINAL.has(r.status) && r.status !== 'failed';
+      // a gallery run is an excerpt, too few creatures to breed on from (the server refuses it too)
+      extend.hidden = !EXTENDABLE.has(r.status) || gallery !== null;
       // a gallery run's note is its title and description, shown above
       note.hidden = !r.note || gallery !== null;
       note.textContent = r.note ?? '';
@@ -120,16 +145,21 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
     const reload = async () => {
       try {
         const [r, s, t] = await Promise.all([getRun(id), generations(id), topCreatures(id, 10)]);
-        if (disposed) return;
+        if (gone()) return;
+        if (r.params.generations !== plan.generations) {
+          hooks.onChange(r);
+          rebuild();
+          return;
+        }
         showStats(s);
         showStatus(r);
         renderTop(top, id, t);
         if (r.progress && r.status === 'running') progress.update(r.progress);
         hooks.onChange(r);
         if (TERMINAL.has(r.status)) stream?.close();
-        else if (!disposed) stream?.open();
+        else stream?.open();
       } catch (e) {
-        showError(e);
+        if (!gone()) showError(e);
       }
     };
     const scheduleReload = () => {
@@ -164,6 +194,26 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
       }
       await reload();
     };
+    extend.addEventListener('submit', async (e) => {
+      e.preventDefault();
+      const say = (message: string) => {
+        extendError.textContent = message;
+        extendError.hidden = false;
+      };
+      // an entry the number input cannot read is "" here: said so, rather than sent as 0
+      if (extendInput.value.trim() === '') return say('enter the generation to breed the run on to');
+      extendButton.disabled = true;
+      extendError.hidden = true;
+      error.hidden = true;
+      try {
+        showStatus(await extendRun(id, Number(extendInput.value)));
+      } catch (err) {
+        say(err instanceof Error ? err.message : String(err));
+      }
+      extendButton.disabled = false;
+      // the raised count makes reload() build the view again, with the new plan
+      await reload();
+    });
     pause.addEventListener('click', act('pause'));
     resume.addEventListener('click', act('resume'));
     stop.addEventListener('click', act('stop'));
@@ -172,7 +222,14 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
     showStatus(run);
     if (run.progress) progress.update(run.progress);
     void reload();
-  })();
+  };
+  const rebuild = () => {
+    clearTimeout(reloadTimer);
+    stream?.dispose();
+    stream = null;
+    void build();
+  };
+  void build();
 
   return {
     el,

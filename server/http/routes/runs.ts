@@ -1,8 +1,8 @@
-/** Runs: list, create, read, pause / resume / stop, and their per-generation statistics and creatures (docs/api.md, "Runs"). */
+/** Runs: list, create, read, pause / resume / stop, extend, and their per-generation statistics and creatures (docs/api.md, "Runs"). */
 import type { Request } from 'express';
 import type { RunRecord } from '../../archive.ts';
 import { creatureSummaries } from '../../creatures.ts';
-import { createRunSchema, creatureQuerySchema } from '../../../shared/api.ts';
+import { createRunSchema, creatureQuerySchema, extendRunSchema } from '../../../shared/api.ts';
 import type { ApiContext, Endpoint } from '../endpoint.ts';
 import { idParam, parseBody, parseQuery } from '../validate.ts';
 
@@ -46,6 +46,16 @@ export const runRoutes: readonly Endpoint[] = [
   action('pause'),
   action('resume'),
   action('stop'),
+  {
+    method: 'POST',
+    path: '/runs/:id/extend',
+    body: 'json',
+    handle: (ctx, req, res) => {
+      const run = runOf(ctx, req);
+      const { generations } = parseBody(extendRunSchema, req);
+      res.json(ctx.manager.view(ctx.manager.extend(run.id, generations)));
+    },
+  },
   {
     method: 'GET',
     path: '/runs/:id/generations',
