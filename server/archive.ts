@@ -390,11 +390,22 @@ export class Archive {
   extendRun(id: number, generations: number): RunRecord {
     const run = this.getRun(id);
     if (!run) throw new Error(`no run ${id}`);
-    const refused = extensionError(run, generations);
+    const refused = extensionError(run, generations) ?? this.excerptError(run);
     if (refused) throw new RangeError(refused);
     const params = evolutionParamsSchema.parse({ ...run.params, generations });
     this.stmt.setParams.run(JSON.stringify(params), now(), id);
     return this.getRun(id)!;
+  }
+
+  /**
+   * Why `run` cannot be bred from, or null: a gallery run keeps only some creatures of each
+   * generation, too few to breed the next one from (bred on, it would fail and lose its note).
+   */
+  excerptError(run: RunRecord): string | null {
+    const last = this.generationStats(run.id).filter((s) => s.complete).at(-1);
+    const held = last ? this.countCreatures(run.id, last.generation) : 0;
+    if (!last || held >= run.params.population) return null;
+    return `run ${run.id} holds only ${held} of generation ${last.generation}'s ${run.params.population} creatures (an excerpt, as gallery runs are): it cannot be bred further`;
   }
 
   /** Deletes a run with its creatures and statistics. */

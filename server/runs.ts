@@ -211,15 +211,8 @@ export class RunManager {
       const doing = a.stopping ? 'stopping' : a.controller.signal.aborted ? 'pausing' : 'evolving';
       throw new DomainError('conflict', `run ${runId} is ${doing}: ${doing === 'evolving' ? 'pause it first, then extend it' : 'wait until it has, then extend it'}`);
     }
-    // a gallery run keeps only some creatures of each generation, too few to breed the next one from
-    const last = this.archive.generationStats(runId).filter((s) => s.complete).at(-1);
-    const held = last ? this.archive.countCreatures(runId, last.generation) : 0;
-    if (last && held < run.params.population) {
-      throw new DomainError(
-        'conflict',
-        `run ${runId} holds only ${held} of generation ${last.generation}'s ${run.params.population} creatures (an excerpt, as gallery runs are): it cannot be bred further`,
-      );
-    }
+    const excerpt = this.archive.excerptError(run);
+    if (excerpt) throw new DomainError('conflict', excerpt);
     const refused = extensionError(run, generations);
     if (refused) throw new DomainError('invalid', refused, 'generations');
     this.checkCapacity();

@@ -10,6 +10,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { Archive } from '../server/archive.ts';
 import { InlineEvaluator, failedResult, type Evaluator } from '../server/evaluator.ts';
 import { evolve } from '../server/evolve.ts';
+import { importGalleryFile } from '../server/gallery.ts';
 import { loadNodeKernel } from '../server/node-engine.ts';
 import { presetParams } from '../shared/evolution.ts';
 import type { Kernel } from '../shared/kernel.ts';
@@ -226,6 +227,22 @@ describe('evolution', () => {
     expect(check.getRun(1)!.params).toEqual(params);
     check.close();
   }, 300_000);
+
+  it('refuses to breed a gallery run on: it holds an excerpt of each generation, and the run is left as it was', () => {
+    const db = join(dir, 'gallery.db');
+    const archive = Archive.open(db);
+    const [id] = importGalleryFile(archive, join(__dirname, '../public/gallery.json.gz')).runs;
+    const run = archive.getRun(id)!;
+    archive.close();
+    const before = snapshot(db, id);
+    const r = cli(['resume', String(id), '--generations', String(run.params.generations + 1), '--workers', '1', '--db', db]);
+    expect(r.status, r.stderr).toBe(2);
+    expect(r.stderr).toMatch(new RegExp(`run ${id} holds only \\d+ of generation ${run.params.generations}'s ${run.params.population} creatures \\(an excerpt`));
+    expect(snapshot(db, id)).toEqual(before);
+    const after = Archive.open(db);
+    expect(after.getRun(id)).toEqual(run); // status, parameters and gallery note unchanged
+    after.close();
+  });
 
   it('rejects bad command lines with a message', () => {
     const db = join(dir, 'bad.db');

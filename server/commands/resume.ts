@@ -26,7 +26,8 @@ export default command({
         try {
           archive.extendRun(runId, g);
         } catch (e) {
-          if (e instanceof RangeError) throw new UsageError(`--${e.message}`);
+          // the count's rules name the option; a gallery run's excerpt is the run's, not the option's
+          if (e instanceof RangeError) throw new UsageError(e.message.startsWith('generations') ? `--${e.message}` : e.message);
           throw e;
         }
       } else if (run.status === 'finished') {
