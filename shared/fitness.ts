@@ -28,6 +28,8 @@ export interface Frame {
   readonly head: readonly [number, number, number];
   /** The simulation's state, STATE_STRIDE numbers per box (p xyz first): read only under fitness.headOnTop. */
   readonly state?: ArrayLike<number>;
+  /** Each box's lowest point (height of its lowest corner): read only under fitness.footing 'start-feet', at prime. */
+  readonly bottom?: ArrayLike<number>;
 }
 
 export interface GaitFigures {
@@ -117,6 +119,8 @@ export class FitnessAccumulator {
   private twoLimb = 0;
   private heightSum = 0;
   private readonly headIndex: number;
+  /** footing 'start-feet': the two LIMB boxes lowest at prime (the feet), else -1. */
+  private feet: [number, number] = [-1, -1];
   /** Consecutive scored steps, up to now, with the head below the threshold. */
   headBelowSteps = 0;
 
@@ -146,7 +150,23 @@ export class FitnessAccumulator {
     this.p0z = this.pz = f.head[2];
     this.prevLin.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.linvel[i]));
     this.prevAng.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.angvel[i]));
+    if (this.params.footing === 'start-feet') this.feet = this.lowestLimbs(f);
     this.primed = true;
+  }
+
+  /** The two LIMB boxes whose lowest points are lowest (ties to the lower index; -1 for a missing one). */
+  private lowestLimbs(f: Frame): [number, number] {
+    const b = f.bottom;
+    if (!b) throw new Error("fitness.footing 'start-feet' needs each box's lowest point in the frame");
+    let first = -1, second = -1;
+    for (let l = 0; l < this.limbs.length; l++) {
+      if (this.limbs[l].type !== 'LIMB') continue;
+      if (first < 0 || b[l] < b[first]) {
+        second = first;
+        first = l;
+      } else if (second < 0 || b[l] < b[second]) second = l;
+    }
+    return [first, second];
   }
 
   /** One scored step. */
@@ -156,6 +176,7 @@ export class FitnessAccumulator {
     const authors = this.params.variant === 'authors-code';
     let limbContacts = 0;
     let bodyContact = false;
+    let offStartFeet = false;
     for (let l = 0; l < this.limbs.length; l++) {
       const o = l * 3;
       if (f.touching[l]) {
@@ -163,6 +184,7 @@ export class FitnessAccumulator {
         this.touchedEver[l] = true;
         if (limb.type === 'LIMB') limbContacts++;
         else bodyContact = true;
+        if (l !== this.feet[0] && l !== this.feet[1]) offStartFeet = true;
         const v = [f.linvel[o], f.linvel[o + 1], f.linvel[o + 2]];
         const w = [f.angvel[o], f.angvel[o + 1], f.angvel[o + 2]];
         const pv = this.prevLin, pw = this.prevAng;
@@ -207,7 +229,7 @@ export class FitnessAccumulator {
     // [code] a step in which the head jumped a metre or more is not counted (a solver kick, not a walk)
     const jumped = maxStepMotion !== undefined && Math.sqrt(dx * dx + (hy - this.py) * (hy - this.py) + dz * dz) >= maxStepMotion;
     const { footing } = this.params;
-    const offFeet = footing !== undefined && (bodyContact || (footing === 'two-limbs' && limbContacts > 2));
+    const offFeet = footing !== undefined && (bodyContact || (footing === 'two-limbs' && limbContacts > 2) || (footing === 'start-feet' && offStartFeet));
     const headBelowBox = this.params.headOnTop === true && !this.headIsHighest(f);
     const counted = jumped || offFeet || headBelowBox ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
     // capHeight: raising the head above its starting height earns nothing more

@@ -180,7 +180,7 @@ export const FITNESS_PARAMS = group({
   // 'vertical' is the authors' loop as it is (MODEL.md §5); absent: 'all-axes', as runs stored before it existed
   authorsAngularDamage: oneOf(['all-axes', 'vertical'], { optional: true, source: 'code', label: "authors' angular damage", help: "'all-axes': every world axis with the world-frame inertia (absent means this); 'vertical': only the vertical spin with the body-frame I_zz" }),
   // off in the paper presets; issue 13 item 7
-  footing: oneOf(['limbs', 'two-limbs'], { optional: true, source: 'choice', label: 'footing', help: "which ground contacts a scored step allows: 'limbs', none by a TORSO or HEAD box; 'two-limbs', that and at most two LIMB boxes; a step that breaks the rule counts as if the head were below the threshold; absent: any" }),
+  footing: oneOf(['limbs', 'two-limbs', 'start-feet'], { optional: true, source: 'choice', label: 'footing', help: "which ground contacts a scored step allows: 'limbs', none by a TORSO or HEAD box; 'two-limbs', that and at most two LIMB boxes; 'start-feet', only the feet: the two LIMB boxes whose lowest points are lowest at the end of the settle; a step that breaks the rule counts as if the head were below the threshold; absent: any" }),
   // off in the paper presets; issue 13 item 7, change 4
   headOnTop: bool({ optional: true, source: 'choice', label: 'head on top', help: "a scored step counts only while no box's centre is above the head's (the gait rules' highest box); one that breaks it counts as if the head were below the threshold" }),
   // off in the paper presets; issue 13 item 7, change 5

@@ -176,7 +176,7 @@ export class Simulation {
     this.rotation = new Float64Array(n * 4);
     this.bottom = new Float64Array(n);
     this.radius = Float64Array.from(this.body.limbs, ({ half: h }) => Math.sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]));
-    this.frameView = { touching: this.touching, linvel: this.linvel, angvel: this.angvel, rotation: this.rotation, head: this.head, state: this.state };
+    this.frameView = { touching: this.touching, linvel: this.linvel, angvel: this.angvel, rotation: this.rotation, head: this.head, state: this.state, bottom: this.bottom };
     this.penetrationEvery = Math.max(1, Math.round(PENETRATION_CHECK_SECONDS / sim.dt));
     this.q0rel = this.body.limbs.map((l) => (l.parent < 0 ? QUAT_IDENTITY : qmul(qconj(this.body.limbs[l.parent].rotation), l.rotation)));
     this.fitness = new FitnessAccumulator(this.masses, this.schedule, params.fitness, sim.dt);

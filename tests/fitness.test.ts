@@ -239,6 +239,36 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(run('two-limbs').gait.headAboveFraction).toBe(0.5);
   });
 
+  it("footing: 'start-feet' counts only steps on the two LIMB boxes lowest at prime, whichever of them is down", () => {
+    const limbs: LimbMass[] = [
+      { type: 'TORSO', mass: 1, inertia: [1, 1, 1] },
+      headOnly[0],
+      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
+      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
+      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
+      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
+    ];
+    // lowest points at prime: the torso lowest of all (not a LIMB), then limbs 4 and 2 tied with 5 → the feet are 4 and 2
+    const bottom = [-0.1, 0.9, 0.05, 0.3, 0, 0.05];
+    // five steps of 0.2 m along x at z0 = 1, on: foot 2; feet 2 and 4; foot 4 and limb 3; limb 5 alone; foot 4 and the torso
+    const contacts = [[0, 0, 1, 0, 0, 0], [0, 0, 1, 0, 1, 0], [0, 0, 0, 1, 1, 0], [0, 0, 0, 0, 0, 1], [1, 0, 0, 0, 1, 0]];
+    const run = (footing?: 'two-limbs' | 'start-feet', primeBottom: number[] | undefined = bottom) => {
+      const acc = new FitnessAccumulator(limbs, SCHED, params({ footing }), 0.1);
+      acc.prime({ ...frame(6, { head: [0, 1, 0] }), bottom: primeBottom });
+      contacts.forEach((touching, i) => acc.step(frame(6, { head: [0.2 * (i + 1), 1, 0], touching })));
+      return acc.result();
+    };
+    // every step: A = 1; 'two-limbs': steps 1–4 (0.8); 'start-feet': steps 1 and 2 only (0.4)
+    expect(run().area).toBeCloseTo(1, 12);
+    expect(run('two-limbs').area).toBeCloseTo(0.8, 12);
+    expect(run('start-feet').area).toBeCloseTo(0.4, 12);
+    expect(run('start-feet').gait.headAboveFraction).toBe(0.4);
+    // limb 5 a little lower than 2: the feet are 4 and 5, and only step 4 (on 5 alone) keeps to them
+    expect(run('start-feet', [-0.1, 0.9, 0.05, 0.3, 0, 0.01]).area).toBeCloseTo(0.2, 12);
+    const bare = new FitnessAccumulator(limbs, SCHED, params({ footing: 'start-feet' }), 0.1);
+    expect(() => bare.prime(frame(6, { head: [0, 1, 0] }))).toThrow(/lowest point/);
+  });
+
   it('headOnTop drops the steps in which another box is above the head', () => {
     const limbs: LimbMass[] = [headOnly[0], { type: 'LIMB', mass: 1, inertia: [1, 1, 1] }];
     // four steps of 0.25 m along x at z0 = 1; the limb's centre at 0.5, 1.5 (above), 1 (level: the head counts), 0.2
