@@ -18,7 +18,8 @@ const FILE = join(__dirname, '../public/gallery.json.gz');
 describe('the shipped gallery', () => {
   it('exists, parses and is small', () => {
     expect(existsSync(FILE)).toBe(true);
-    expect(statSync(FILE).size).toBeLessThan(300_000);
+    // a fresh clone's first start imports it all (17 runs, 310 KB: 2.2–2.5 s with a run beside it); ≈ 15 KB a run
+    expect(statSync(FILE).size).toBeLessThan(350_000);
     const { gallery: g } = readGallery(FILE);
     expect(g.runs.length).toBeGreaterThanOrEqual(2);
     for (const r of g.runs) expect(r.creatures.some((c) => c.featured !== null)).toBe(true);
