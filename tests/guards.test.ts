@@ -5,7 +5,7 @@
 import { beforeAll, describe, expect, it } from 'vitest';
 import type { Engine } from '../shared/engine.ts';
 import { evaluate } from '../shared/simulate.ts';
-import { evaluationParams } from '../shared/params.ts';
+import { type EvaluationParams, evaluationParams } from '../shared/params.ts';
 import { randomGenome } from '../shared/random-genome.ts';
 import { Rng } from '../shared/rng.ts';
 import type { Connection, Genome } from '../shared/genome.ts';
@@ -125,27 +125,35 @@ describe('adversarial genomes', () => {
   });
 
   it('mustEndUpright leaves a creature whose head ends above the threshold exactly as it was', () => {
-    const params = evaluationParams({ fitness: { baseSeconds: 3 } });
-    const strict = { ...params, fitness: { ...params.fitness, mustEndUpright: true } };
-    let fell = 0, stood = 0;
-    for (let i = 0; i < 20; i++) {
-      const g = randomGenome(Rng.from(77, i), e.kernel).genome;
-      const a = evaluate(e, g, params);
-      const b = evaluate(e, g, strict);
-      if (a.flags.length) continue;
-      if (b.flags.includes('fell')) {
-        fell++;
-        expect(b.fitness).toBe(0);
-      } else {
-        stood++;
-        expect(b).toEqual(a);
-      }
-    }
-    // both outcomes occur among random creatures, so the rule is tested both ways
-    expect(fell).toBeGreaterThan(0);
-    expect(stood).toBeGreaterThan(0);
+    bothWays({ mustEndUpright: true }, 77, /below the threshold/);
   });
 });
+
+/**
+ * 20 random creatures scored with and without an end rule: each one it flags scores 0 with a note
+ * matching `note`, every other is left exactly as it was, and both outcomes occur (the rule is tested both ways).
+ */
+function bothWays(rule: Partial<EvaluationParams['fitness']>, seed: number, note: RegExp): void {
+  const params = evaluationParams({ fitness: { baseSeconds: 3 } });
+  const strict = { ...params, fitness: { ...params.fitness, ...rule } };
+  let fell = 0, stood = 0;
+  for (let i = 0; i < 20; i++) {
+    const g = randomGenome(Rng.from(seed, i), e.kernel).genome;
+    const a = evaluate(e, g, params);
+    const b = evaluate(e, g, strict);
+    if (a.flags.length) continue;
+    if (b.flags.includes('fell')) {
+      fell++;
+      expect(b.fitness).toBe(0);
+      expect(b.notes.join(' ')).toMatch(note);
+    } else {
+      stood++;
+      expect(b).toEqual(a);
+    }
+  }
+  expect(fell).toBeGreaterThan(0);
+  expect(stood).toBeGreaterThan(0);
+}
 
 describe('mustEndOnFeet: the torso or head on the ground at the end scores 0', () => {
   it("catches change 7's best, whose torso comes to rest on the ground with its head above the threshold", () => {
@@ -162,26 +170,7 @@ describe('mustEndOnFeet: the torso or head on the ground at the end scores 0', (
   });
 
   it('leaves a creature that ends with only limbs on the ground exactly as it was', () => {
-    const params = evaluationParams({ fitness: { baseSeconds: 3 } });
-    const strict = { ...params, fitness: { ...params.fitness, mustEndOnFeet: true } };
-    let down = 0, up = 0;
-    for (let i = 0; i < 20; i++) {
-      const g = randomGenome(Rng.from(78, i), e.kernel).genome;
-      const a = evaluate(e, g, params);
-      const b = evaluate(e, g, strict);
-      if (a.flags.length) continue;
-      if (b.flags.includes('fell')) {
-        down++;
-        expect(b.fitness).toBe(0);
-        expect(b.notes.join(' ')).toMatch(/(TORSO|HEAD) \(box \d+\)[^]*on the ground/);
-      } else {
-        up++;
-        expect(b).toEqual(a);
-      }
-    }
-    // both outcomes occur among random creatures, so the rule is tested both ways
-    expect(down).toBeGreaterThan(0);
-    expect(up).toBeGreaterThan(0);
+    bothWays({ mustEndOnFeet: true }, 78, /(TORSO|HEAD) \(box \d+\)[^]*on the ground/);
   });
 });
 
