@@ -301,19 +301,19 @@ function checkFinite(name: string, v: number | null): void {
   if (v !== null && !Number.isFinite(v)) throw new RangeError(`${name} must be a finite number, got ${v}`);
 }
 
-/**
- * Why `run` cannot be bred on to `generations` (the rules of Archive.extendRun), or null when it
- * can: for a caller that must refuse before it changes anything else (the server checks its
- * capacity between this and extendRun).
- */
-export function extensionError(run: RunRecord, generations: number): string | null {
-  if (!Number.isInteger(generations) || generations <= run.params.generations) {
-    return `generations must be more than run ${run.id}'s ${run.params.generations}, got ${generations}`;
+/** Why a run cannot be bred on: its generation count ('generations') or what it holds ('excerpt'). */
+export interface ExtensionRefusal {
+  readonly reason: 'generations' | 'excerpt';
+  readonly message: string;
+}
+
+/** What Archive.extendRun throws for a refused extension. */
+export class ExtensionRefused extends RangeError {
+  readonly reason: ExtensionRefusal['reason'];
+  constructor(r: ExtensionRefusal) {
+    super(r.message);
+    this.reason = r.reason;
   }
-  if (run.params.population * generations > MAX_RUN_CREATURES) {
-    return `generations: population × generations must not exceed ${MAX_RUN_CREATURES.toLocaleString('en')} (got ${run.params.population} × ${generations})`;
-  }
-  return null;
 }
 
 export class Archive {
@@ -390,22 +390,35 @@ export class Archive {
   extendRun(id: number, generations: number): RunRecord {
     const run = this.getRun(id);
     if (!run) throw new Error(`no run ${id}`);
-    const refused = extensionError(run, generations) ?? this.excerptError(run);
-    if (refused) throw new RangeError(refused);
+    const refused = this.extensionRefusal(run, generations);
+    if (refused) throw new ExtensionRefused(refused);
     const params = evolutionParamsSchema.parse({ ...run.params, generations });
     this.stmt.setParams.run(JSON.stringify(params), now(), id);
     return this.getRun(id)!;
   }
 
   /**
-   * Why `run` cannot be bred from, or null: a gallery run keeps only some creatures of each
-   * generation, too few to breed the next one from (bred on, it would fail and lose its note).
+   * Why `run` cannot be bred on to `generations` (the rules of extendRun), or null when it can: for a
+   * caller that must refuse before it changes anything else (the server checks its capacity between
+   * this and extendRun). A gallery run keeps only some creatures of each generation, too few to breed
+   * the next one from (bred on, it would fail and lose its note).
    */
-  excerptError(run: RunRecord): string | null {
+  extensionRefusal(run: RunRecord, generations: number): ExtensionRefusal | null {
     const last = this.generationStats(run.id).filter((s) => s.complete).at(-1);
     const held = last ? this.countCreatures(run.id, last.generation) : 0;
-    if (!last || held >= run.params.population) return null;
-    return `run ${run.id} holds only ${held} of generation ${last.generation}'s ${run.params.population} creatures (an excerpt, as gallery runs are): it cannot be bred further`;
+    if (last && held < run.params.population) {
+      return { reason: 'excerpt', message: `run ${run.id} holds only ${held} of generation ${last.generation}'s ${run.params.population} creatures (an excerpt, as gallery runs are): it cannot be bred further` };
+    }
+    if (!Number.isInteger(generations) || generations <= run.params.generations) {
+      return { reason: 'generations', message: `generations must be more than run ${run.id}'s ${run.params.generations}, got ${generations}` };
+    }
+    if (run.params.population * generations > MAX_RUN_CREATURES) {
+      return {
+        reason: 'generations',
+        message: `generations: population × generations must not exceed ${MAX_RUN_CREATURES.toLocaleString('en')} (got ${run.params.population} × ${generations})`,
+      };
+    }
+    return null;
   }
 
   /** Deletes a run with its creatures and statistics. */

@@ -5,7 +5,7 @@
  */
 import { EventEmitter } from 'node:events';
 import { z } from 'zod';
-import { type Archive, type RunRecord, extensionError } from './archive.ts';
+import type { Archive, RunRecord } from './archive.ts';
 import { DomainError } from './errors.ts';
 import type { Evaluator } from './evaluator.ts';
 import { evolve, type Progress } from './evolve.ts';
@@ -211,10 +211,9 @@ export class RunManager {
       const doing = a.stopping ? 'stopping' : a.controller.signal.aborted ? 'pausing' : 'evolving';
       throw new DomainError('conflict', `run ${runId} is ${doing}: ${doing === 'evolving' ? 'pause it first, then extend it' : 'wait until it has, then extend it'}`);
     }
-    const excerpt = this.archive.excerptError(run);
-    if (excerpt) throw new DomainError('conflict', excerpt);
-    const refused = extensionError(run, generations);
-    if (refused) throw new DomainError('invalid', refused, 'generations');
+    const refused = this.archive.extensionRefusal(run, generations);
+    if (refused?.reason === 'excerpt') throw new DomainError('conflict', refused.message);
+    if (refused) throw new DomainError('invalid', refused.message, 'generations');
     this.checkCapacity();
     this.archive.extendRun(runId, generations);
     this.launch(runId);

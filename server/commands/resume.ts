@@ -1,4 +1,5 @@
 /** `upright resume`: continue a halted run, or breed a run for more generations. */
+import { ExtensionRefused } from '../archive.ts';
 import { UsageError, command, idArgument, intOption, openEvaluator, redisOption, runWithPool, withArchive, workersOption } from './common.ts';
 
 export default command({
@@ -27,7 +28,7 @@ export default command({
           archive.extendRun(runId, g);
         } catch (e) {
           // the count's rules name the option; a gallery run's excerpt is the run's, not the option's
-          if (e instanceof RangeError) throw new UsageError(e.message.startsWith('generations') ? `--${e.message}` : e.message);
+          if (e instanceof ExtensionRefused) throw new UsageError(e.reason === 'generations' ? `--${e.message}` : e.message);
           throw e;
         }
       } else if (run.status === 'finished') {
