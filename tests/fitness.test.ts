@@ -22,6 +22,11 @@ function frame(n: number, over: Partial<Frame> & { head: [number, number, number
 
 const headOnly: LimbMass[] = [{ type: 'HEAD', mass: 1, inertia: [1, 1, 1] }];
 
+/** Box 0 a unit TORSO, box 1 the unit head, then `n` unit LIMB boxes. */
+function torsoHeadLimbs(n: number): LimbMass[] {
+  return [{ type: 'TORSO', mass: 1, inertia: [1, 1, 1] }, headOnly[0], ...Array.from({ length: n }, (): LimbMass => ({ type: 'LIMB', mass: 1, inertia: [1, 1, 1] }))];
+}
+
 function params(over: Partial<FitnessParams> = {}): FitnessParams {
   return { ...DEFAULT_FITNESS_PARAMS, damageScale: 1, ...over };
 }
@@ -217,13 +222,7 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
   });
 
   it("footing: 'limbs' drops steps with the torso or head on the ground, 'two-limbs' also those on three or more limbs", () => {
-    const limbs: LimbMass[] = [
-      { type: 'TORSO', mass: 1, inertia: [1, 1, 1] },
-      headOnly[0],
-      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
-      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
-      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
-    ];
+    const limbs = torsoHeadLimbs(3);
     // four steps of 0.25 m along x at z0 = 1, on: the torso and a limb; two limbs; three limbs; nothing (a flight)
     const contacts = [[1, 0, 1, 0, 0], [0, 0, 1, 1, 0], [0, 0, 1, 1, 1], [0, 0, 0, 0, 0]];
     const run = (footing?: 'limbs' | 'two-limbs') => {
@@ -240,14 +239,7 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
   });
 
   it("footing: 'start-feet' counts only steps on the two LIMB boxes lowest at prime, whichever of them is down", () => {
-    const limbs: LimbMass[] = [
-      { type: 'TORSO', mass: 1, inertia: [1, 1, 1] },
-      headOnly[0],
-      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
-      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
-      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
-      { type: 'LIMB', mass: 1, inertia: [1, 1, 1] },
-    ];
+    const limbs = torsoHeadLimbs(4);
     // lowest points at prime: the torso lowest of all (not a LIMB), then limbs 4 and 2 tied with 5 → the feet are 4 and 2
     const bottom = [-0.1, 0.9, 0.05, 0.3, 0, 0.05];
     // five steps of 0.2 m along x at z0 = 1, on: foot 2; feet 2 and 4; foot 4 and limb 3; limb 5 alone; foot 4 and the torso
