@@ -594,6 +594,44 @@ describe('./bin/upright gallery', () => {
     expect(l.runs[1]).toEqual(kept);
   });
 
+  it('--from a kept run that was bred on since puts the longer excerpt in its place (or first, with --lead)', async () => {
+    const db = fresh('bred-on');
+    const archive = Archive.open(db);
+    let run: number;
+    try {
+      const kernel = await loadNodeKernel();
+      run = archive.createRun({ preset: 'quick', seed: 5, params: presetParams('quick', { population: 4, elite: 1, generations: 1 }) }).id;
+      await evolve({ archive, evaluator: new InlineEvaluator(), kernel, runId: run });
+    } finally {
+      archive.close();
+    }
+    const short = join(dir, 'cli', 'short.json');
+    expect(cli(['--from', `${SRC}:${plainRun}:Plain`, '--from', `${db}:${run}:Short`, '--top', String(TOP), '--out', short]).code).toBe(0);
+    const again = Archive.open(db);
+    try {
+      again.extendRun(run, 2);
+      await evolve({ archive: again, evaluator: new InlineEvaluator(), kernel: await loadNodeKernel(), runId: run });
+    } finally {
+      again.close();
+    }
+    const longer = join(dir, 'cli', 'longer.json');
+    const r = cli(['--keep', short, '--from', `${db}:${run}:Bred on`, '--top', String(TOP), '--out', longer]);
+    expect(r.code, r.err).toBe(0);
+    expect(r.err).toMatch(/"Bred on" is the kept run "Short" \(generations 0–1 there\): it takes its place/);
+    expect(JSON.parse(r.out)).toMatchObject({ kept: ['Plain'], replaced: ['Short'], runs: [{ title: 'Bred on', generations: '0–2' }] });
+    const g = readGallery(longer).gallery;
+    expect(g.runs.map((x) => x.title)).toEqual(['Plain', 'Bred on']);
+    expect(g.runs[0]).toEqual(readGallery(short).gallery.runs[0]);
+    expect(g.runs[1].generations.map((x) => x.generation)).toEqual([0, 1, 2]);
+    const led = join(dir, 'cli', 'bred-led.json');
+    expect(cli(['--keep', short, '--lead', '--from', `${db}:${run}:Bred on`, '--top', String(TOP), '--out', led]).code).toBe(0);
+    expect(readGallery(led).gallery.runs.map((x) => x.title)).toEqual(['Bred on', 'Plain']);
+    // another run of the same preset and seed is not the same run
+    const other = join(dir, 'cli', 'other.json');
+    const o = cli(['--keep', short, '--from', `${SRC}:${screenedRun}:Other`, '--top', String(TOP), '--out', other]);
+    expect(JSON.parse(o.out)).toMatchObject({ kept: ['Plain', 'Short'], replaced: [] });
+  }, 120_000);
+
   it('rejects bad input with a message and exit code 2', async () => {
     const bad = join(dir, 'bad.json');
     writeFileSync(bad, '[]');

@@ -11,6 +11,7 @@ export default command({
     'parameters, statistics, the best creature of each generation and',
     'the K (default 5) best distinct scores of the last, with all',
     'their ancestors; --keep: the runs of that gallery file first, as they are',
+    '(a --from run that is a kept one, bred on since, takes its place)',
   ],
   formHelp: ["add a gallery file's runs to an archive now"],
   options: {
@@ -90,9 +91,24 @@ export default command({
         }
       });
     }
+    // A kept run that a --from run is (bred on since, or rebuilt) gives way to it: in its place, or to the front with --lead.
+    const replaced: string[] = [];
+    const added: GalleryRun[] = [];
+    for (const { run } of runs) {
+      const k = kept.findIndex((x) => sameRun(x, run));
+      if (k < 0) {
+        added.push(run);
+        continue;
+      }
+      replaced.push(kept[k].title);
+      process.stderr.write(`upright: "${run.title}" is the kept run "${kept[k].title}" (generations 0–${kept[k].generations.at(-1)!.generation} there): it takes its place\n`);
+      if (values.lead) {
+        kept.splice(k, 1);
+        added.push(run);
+      } else kept[k] = run;
+    }
     let gallery;
     try {
-      const added = runs.map((r) => r.run);
       gallery = galleryOf(values.lead ? [...added, ...kept] : [...kept, ...added]);
     } catch (e) {
       throw toUsage(e);
@@ -109,7 +125,8 @@ export default command({
       bytes: bytes.length,
       jsonBytes: Buffer.byteLength(text),
       creatures: gallery.runs.reduce((n, r) => n + r.creatures.length, 0),
-      kept: kept.map((r) => r.title),
+      kept: kept.filter((r) => !runs.some((x) => x.run === r)).map((r) => r.title),
+      replaced,
       runs: runs.map(({ run, db, last }) => ({
         title: run.title,
         from: `${db}:${run.source.runId}`,
@@ -123,6 +140,12 @@ export default command({
 
   },
 });
+
+/** The same run: its creation time, preset, seed and parameters but the generation count (which breeding on raises). */
+function sameRun(a: GalleryRun, b: GalleryRun): boolean {
+  const bred = (r: GalleryRun) => JSON.stringify({ ...r.params, generations: 0 });
+  return a.source.createdAt === b.source.createdAt && a.preset === b.preset && a.seed === b.seed && bred(a) === bred(b);
+}
 
 /** `--from DB:RUN[:TITLE]`: the archive path runs up to the first `:RUN` (digits) that ends the spec or precedes the title. */
 function parseFromSpec(spec: string): { db: string; runId: number; title?: string } {
