@@ -154,6 +154,8 @@ export const gaitSummarySchema = z.object({
   limbsOnly: z.number(),
   pair: z.array(int),
   carried: z.number(),
+  pairBoth: z.number(),
+  pairSingle: z.number(),
   bodyDown: z.number(),
   torsoFlips: int,
   distance: z.number(),

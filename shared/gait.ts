@@ -24,6 +24,12 @@
  *   - pair: the two LIMB boxes that touch in the most grounded steps (ties
  *     to the lower index; fewer than two when fewer limbs ever touched);
  *   - carried: the step's ground set is a non-empty subset of the pair;
+ *   - pairBoth, pairSingle: the ground set is the pair itself (both down,
+ *     nothing else), or one limb of the pair alone (carried = pairBoth +
+ *     pairSingle when there is a pair). They decide no class: added after
+ *     change 12 of docs/RESULTS.md's biped study, a biped by the rules below
+ *     that stood on both feet and never lifted one, to show whether a biped
+ *     steps;
  *   - bodyDown: the TORSO or the HEAD touches;
  * - torsoFlips: how often the torso's up axis at the start of scoring turned
  *   from pointing up (world-up component above 0.5) to pointing down (below
@@ -83,6 +89,8 @@ export interface GaitSummary {
   readonly limbsOnly: number;
   readonly pair: readonly number[];
   readonly carried: number;
+  readonly pairBoth: number;
+  readonly pairSingle: number;
   readonly bodyDown: number;
   readonly torsoFlips: number;
   readonly distance: number;
@@ -296,10 +304,14 @@ export class GaitAccumulator {
       .slice(0, 2)
       .map((x) => x.i)
       .sort((a, b) => a - b);
-    let limbsOnly = 0, carried = 0, bodyDown = 0;
+    let limbsOnly = 0, carried = 0, pairBoth = 0, pairSingle = 0, bodyDown = 0;
     for (const { ids, n: k } of this.sets.values()) {
       if (ids.length <= 2 && ids.every((i) => types[i] === 'LIMB')) limbsOnly += k;
-      if (ids.every((i) => pair.includes(i))) carried += k;
+      if (ids.every((i) => pair.includes(i))) {
+        carried += k;
+        if (pair.length === 2 && ids.length === 2) pairBoth += k;
+        else pairSingle += k;
+      }
       if (ids.some((i) => types[i] !== 'LIMB')) bodyDown += k;
     }
     const share = (k: number, of: number) => (of > 0 ? k / of : 0);
@@ -314,6 +326,8 @@ export class GaitAccumulator {
       limbsOnly: share(limbsOnly, grounded),
       pair,
       carried: share(carried, grounded),
+      pairBoth: share(pairBoth, grounded),
+      pairSingle: share(pairSingle, grounded),
       bodyDown: share(bodyDown, grounded),
       torsoFlips: this.flips,
       distance: Math.sqrt(dx * dx + dz * dz),
@@ -337,7 +351,7 @@ export function describeGait(g: GaitSummary): string {
   const pair = g.pair.length ? `limb${g.pair.length > 1 ? 's' : ''} ${g.pair.join('+')}` : 'no limb';
   return (
     `gait: ${g.class} — head the highest box ${pct(g.headHighest)} of the time; ` +
-    `of the grounded steps, ${pct(g.limbsOnly)} on at most two limbs only, ${pct(g.carried)} carried by ${pair}, ${pct(g.bodyDown)} with torso or head down; ` +
+    `of the grounded steps, ${pct(g.limbsOnly)} on at most two limbs only, ${pct(g.carried)} carried by ${pair} (${pct(g.pairBoth)} on both, ${pct(g.pairSingle)} on one alone), ${pct(g.bodyDown)} with torso or head down; ` +
     `airborne ${pct(g.airborne)}; head travelled ${(g.bodyLength > 0 ? g.distance / g.bodyLength : Infinity).toFixed(1)} body lengths (${g.bodyLength.toFixed(2)} m)`
   );
 }

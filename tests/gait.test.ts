@@ -63,6 +63,17 @@ describe('the biped', () => {
     expect(g).toMatchObject({ class: 'biped', scoredSteps: 100, groundedSteps: 75, headHighest: 1, limbsOnly: 1, pair: [2, 3], carried: 1, bodyDown: 0, torsoFlips: 0, airborne: 0.25 });
     expect(g.distance).toBeCloseTo(2, 12);
     expect(g.headCounted).toBe(1);
+    // of its 75 grounded steps, 25 on both feet and 50 on one alone
+    expect([g.pairBoth, g.pairSingle]).toEqual([25 / 75, 50 / 75]);
+  });
+
+  it('tells a biped that steps from one that stands on both feet throughout (figures that decide no class)', () => {
+    const still = measure(times(100, stand([2, 3])));
+    expect(still).toMatchObject({ class: 'biped', carried: 1, pairBoth: 1, pairSingle: 0 });
+    // a third limb down, or the torso, is neither
+    const mixed = measure([...times(50, stand([2, 3])), ...times(25, stand([2])), ...times(25, stand([2, 3, 4]))]);
+    expect(mixed.pair).toEqual([2, 3]);
+    expect([mixed.pairBoth, mixed.pairSingle, mixed.carried]).toEqual([0.5, 0.25, 0.75]);
   });
 
   it('needs the head the highest box in at least 80% of the scored steps: exactly 80% passes, one step less does not', () => {

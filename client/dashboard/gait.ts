@@ -31,7 +31,7 @@ export function gaitTitle(r: CreatureGaitDto): string {
   const pair = g.pair.length ? `limbs ${g.pair.join(' + ')}` : 'no limb';
   const lines = [
     `${g.class}: head on top ${pct(g.headHighest)} of the time`,
-    `on at most two limbs only ${pct(g.limbsOnly)} of the grounded steps, carried by ${pair} ${pct(g.carried)}`,
+    `on at most two limbs only ${pct(g.limbsOnly)} of the grounded steps, carried by ${pair} ${pct(g.carried)} (both down ${pct(g.pairBoth)}, one alone ${pct(g.pairSingle)})`,
     `torso or head on the ground ${pct(g.bodyDown)} of the grounded steps; airborne ${pct(g.airborne)}`,
     `torso turned over ${g.torsoFlips} times; head travelled ${(g.bodyLength > 0 ? g.distance / g.bodyLength : 0).toFixed(1)} body lengths (${g.distance.toFixed(2)} m)`,
   ];

@@ -152,6 +152,7 @@ export class GaitPanel {
       ['head on top', pct(g.headHighest), 'share of scored steps with the head the highest box (by its centre); a biped needs ≥ 80 %'],
       ['on ≤ 2 limbs only', pct(g.limbsOnly), 'share of grounded steps with only LIMB boxes on the ground, at most two; a biped needs ≥ 80 %'],
       [`carried by ${pair}`, pct(g.carried), 'share of grounded steps whose ground set is within the two limbs most often on the ground; a biped needs ≥ 80 %'],
+      ['… on both / one alone', `${pct(g.pairBoth)} / ${pct(g.pairSingle)}`, 'of the grounded steps: both limbs of the pair down and nothing else, or one of them alone; a biped that steps stands on one alone in turn (these decide no class)'],
       ['torso or head down', pct(g.bodyDown), 'share of grounded steps with the torso or the head on the ground; a crawler has ≥ 50 %'],
       ['airborne', pct(g.airborne), 'share of scored steps with nothing on the ground; a hopper has ≥ 30 %'],
       ['torso turned over', String(g.torsoFlips), 'times the torso turned over; a biped 0, a tumbler ≥ 2'],
