@@ -3,7 +3,7 @@
  * shipped run and its best creature are on a first start, when the server
  * imports public/gallery.json.gz into an empty archive. The ids are the
  * import's own (it renumbers creatures), so the table is written from a real
- * import, by tests/gallery-links.test.ts, and checked there.
+ * import, by tests/gallery-links.test.ts (through param-docs.ts' withGenerated), and checked there.
  */
 import type { Archive } from './archive.ts';
 import type { Gallery } from '../shared/gallery.ts';
@@ -25,12 +25,4 @@ export function galleryLinksMarkdown(archive: Archive, gallery: Gallery, runIds:
     );
   });
   return lines.join('\n');
-}
-
-/** `doc` with the text between the link table's markers replaced by `body`. */
-export function withLinks(doc: string, body: string): string {
-  const a = doc.indexOf(LINKS_START);
-  const b = doc.indexOf(LINKS_END);
-  if (a < 0 || b < a) throw new Error('the document has no gallery links section');
-  return `${doc.slice(0, a + LINKS_START.length)}\n${body}\n${doc.slice(b)}`;
 }

@@ -79,10 +79,10 @@ export function parametersMarkdown(): string {
 export const GENERATED_START = '<!-- generated from shared/run-params.ts (tests/params-table.test.ts): edit the table, not this -->';
 export const GENERATED_END = '<!-- end of generated text -->';
 
-/** `doc` with the text between the markers replaced by `body`. */
-export function withGenerated(doc: string, body: string): string {
-  const a = doc.indexOf(GENERATED_START);
-  const b = doc.indexOf(GENERATED_END);
-  if (a < 0 || b < a) throw new Error('the document has no generated section');
-  return `${doc.slice(0, a + GENERATED_START.length)}\n${body}\n${doc.slice(b)}`;
+/** `doc` with the text between the markers (by default those of the parameter tables) replaced by `body`. */
+export function withGenerated(doc: string, body: string, start = GENERATED_START, end = GENERATED_END): string {
+  const a = doc.indexOf(start);
+  const b = doc.indexOf(end);
+  if (a < 0 || b < a) throw new Error(`the document has no generated section between "${start}" and "${end}"`);
+  return `${doc.slice(0, a + start.length)}\n${body}\n${doc.slice(b)}`;
 }

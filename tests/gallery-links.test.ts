@@ -7,7 +7,8 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { Archive } from '../server/archive.ts';
 import { importGalleryOnFirstStart, readGallery } from '../server/gallery.ts';
-import { LINKS_END, LINKS_START, galleryLinksMarkdown, withLinks } from '../server/gallery-docs.ts';
+import { LINKS_END, LINKS_START, galleryLinksMarkdown } from '../server/gallery-docs.ts';
+import { withGenerated } from '../server/param-docs.ts';
 
 const root = new URL('../', import.meta.url);
 
@@ -26,7 +27,7 @@ describe("docs/RESULTS.md's viewer links", () => {
       const doc = readFileSync(url, 'utf8');
       expect(doc).toContain(LINKS_START);
       expect(doc).toContain(LINKS_END);
-      const want = withLinks(doc, body);
+      const want = withGenerated(doc, body, LINKS_START, LINKS_END);
       // UPDATE_DOCS=1 rewrites the table instead of comparing it
       if (process.env.UPDATE_DOCS) writeFileSync(url, want);
       else expect(doc, 'docs/RESULTS.md\'s gallery links are stale: UPDATE_DOCS=1 npx vitest run tests/gallery-links.test.ts').toBe(want);
