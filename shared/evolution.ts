@@ -35,7 +35,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'paper-b-one-foot', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /** paper-b's population, elite and generations, which every preset built on it keeps. */
@@ -165,6 +165,16 @@ export const PRESETS: Record<
       ...PAPER_B_SIZE,
       minScore: 1e-6,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'start-feet', mustEndUpright: true, headOnTop: true, capHeight: true, mustEndOnFeet: true },
+    },
+    printedMinScore: 1e-6,
+  },
+  // Decided after change 12's census (docs/RESULTS.md): its bipeds keep both feet down and turn the upper body.
+  'paper-b-one-foot': {
+    description: 'paper-b-two-feet-start where a step counts only while one foot alone touches the ground: double support and flight do not count (our extension, for --world authors)',
+    overrides: {
+      ...PAPER_B_SIZE,
+      minScore: 1e-6,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'one-foot', mustEndUpright: true, headOnTop: true, capHeight: true, mustEndOnFeet: true },
     },
     printedMinScore: 1e-6,
   },

@@ -28,7 +28,7 @@ export interface Frame {
   readonly head: readonly [number, number, number];
   /** The simulation's state, STATE_STRIDE numbers per box (p xyz first): read only under fitness.headOnTop. */
   readonly state?: ArrayLike<number>;
-  /** Each box's lowest point (height of its lowest corner): read only under fitness.footing 'start-feet', at prime. */
+  /** Each box's lowest point (height of its lowest corner): read only under fitness.footing 'start-feet' or 'one-foot', at prime. */
   readonly bottom?: ArrayLike<number>;
 }
 
@@ -119,7 +119,7 @@ export class FitnessAccumulator {
   private twoLimb = 0;
   private heightSum = 0;
   private readonly headIndex: number;
-  /** footing 'start-feet': the two LIMB boxes lowest at prime (the feet), else -1. */
+  /** footing 'start-feet' or 'one-foot': the two LIMB boxes lowest at prime (the feet), else -1. */
   private feet: [number, number] = [-1, -1];
   /** Consecutive scored steps, up to now, with the head below the threshold. */
   headBelowSteps = 0;
@@ -150,14 +150,14 @@ export class FitnessAccumulator {
     this.p0z = this.pz = f.head[2];
     this.prevLin.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.linvel[i]));
     this.prevAng.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.angvel[i]));
-    if (this.params.footing === 'start-feet') this.feet = this.lowestLimbs(f);
+    if (this.params.footing === 'start-feet' || this.params.footing === 'one-foot') this.feet = this.lowestLimbs(f);
     this.primed = true;
   }
 
   /** The two LIMB boxes whose lowest points are lowest (ties to the lower index; -1 for a missing one). */
   private lowestLimbs(f: Frame): [number, number] {
     const b = f.bottom;
-    if (!b) throw new Error("fitness.footing 'start-feet' needs each box's lowest point in the frame");
+    if (!b) throw new Error(`fitness.footing '${this.params.footing}' needs each box's lowest point in the frame`);
     let first = -1, second = -1;
     for (let l = 0; l < this.limbs.length; l++) {
       if (this.limbs[l].type !== 'LIMB') continue;
@@ -177,6 +177,7 @@ export class FitnessAccumulator {
     let limbContacts = 0;
     let bodyContact = false;
     let offStartFeet = false;
+    let feetDown = 0;
     for (let l = 0; l < this.limbs.length; l++) {
       const o = l * 3;
       if (f.touching[l]) {
@@ -185,6 +186,7 @@ export class FitnessAccumulator {
         if (limb.type === 'LIMB') limbContacts++;
         else bodyContact = true;
         if (l !== this.feet[0] && l !== this.feet[1]) offStartFeet = true;
+        else feetDown++;
         const v = [f.linvel[o], f.linvel[o + 1], f.linvel[o + 2]];
         const w = [f.angvel[o], f.angvel[o + 1], f.angvel[o + 2]];
         const pv = this.prevLin, pw = this.prevAng;
@@ -229,7 +231,13 @@ export class FitnessAccumulator {
     // [code] a step in which the head jumped a metre or more is not counted (a solver kick, not a walk)
     const jumped = maxStepMotion !== undefined && Math.sqrt(dx * dx + (hy - this.py) * (hy - this.py) + dz * dz) >= maxStepMotion;
     const { footing } = this.params;
-    const offFeet = footing !== undefined && (bodyContact || (footing === 'two-limbs' && limbContacts > 2) || (footing === 'start-feet' && offStartFeet));
+    // 'one-foot': a walk's single-support phases; double support and flight do not count
+    const offFeet =
+      footing !== undefined &&
+      (bodyContact ||
+        (footing === 'two-limbs' && limbContacts > 2) ||
+        (footing === 'start-feet' && offStartFeet) ||
+        (footing === 'one-foot' && (offStartFeet || feetDown !== 1)));
     const headBelowBox = this.params.headOnTop === true && !this.headIsHighest(f);
     const counted = jumped || offFeet || headBelowBox ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
     // capHeight: raising the head above its starting height earns nothing more

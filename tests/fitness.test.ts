@@ -261,6 +261,30 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(() => bare.prime(frame(6, { head: [0, 1, 0] }))).toThrow(/lowest point/);
   });
 
+  it("footing: 'one-foot' counts only steps on exactly one of the two start-feet, and nothing else", () => {
+    const limbs = torsoHeadLimbs(4);
+    // as above: the feet are limbs 4 and 2
+    const bottom = [-0.1, 0.9, 0.05, 0.3, 0, 0.05];
+    // six steps of 0.2 m along x at z0 = 1, on: foot 2; feet 2 and 4 (double support); foot 4; nothing (flight);
+    // foot 4 and limb 3; foot 2 and the torso
+    const contacts = [[0, 0, 1, 0, 0, 0], [0, 0, 1, 0, 1, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 0], [0, 0, 0, 1, 1, 0], [1, 0, 1, 0, 0, 0]];
+    const run = (footing?: 'start-feet' | 'one-foot', primeBottom: number[] | undefined = bottom) => {
+      const acc = new FitnessAccumulator(limbs, SCHED, params({ footing }), 0.1);
+      acc.prime({ ...frame(6, { head: [0, 1, 0] }), bottom: primeBottom });
+      contacts.forEach((touching, i) => acc.step(frame(6, { head: [0.2 * (i + 1), 1, 0], touching })));
+      return acc.result();
+    };
+    // A = E·S with E = 1.2 m; 'start-feet': S over steps 1–4 (flight touches nothing else); 'one-foot': steps 1 and 3 only
+    expect(run().area).toBeCloseTo(1.44, 12);
+    expect(run('start-feet').area).toBeCloseTo(0.96, 12);
+    expect(run('one-foot').area).toBeCloseTo(0.48, 12);
+    expect(run('one-foot').gait.headAboveFraction).toBeCloseTo(2 / 6, 12);
+    // limb 5 lower than 2: the feet are 4 and 5, so step 1 (on 2) breaks the rule and step 3 (on 4) alone keeps it
+    expect(run('one-foot', [-0.1, 0.9, 0.05, 0.3, 0, 0.01]).area).toBeCloseTo(0.24, 12);
+    const bare = new FitnessAccumulator(limbs, SCHED, params({ footing: 'one-foot' }), 0.1);
+    expect(() => bare.prime(frame(6, { head: [0, 1, 0] }))).toThrow(/'one-foot' needs each box's lowest point/);
+  });
+
   it('headOnTop drops the steps in which another box is above the head', () => {
     const limbs: LimbMass[] = [headOnly[0], { type: 'LIMB', mass: 1, inertia: [1, 1, 1] }];
     // four steps of 0.25 m along x at z0 = 1; the limb's centre at 0.5, 1.5 (above), 1 (level: the head counts), 0.2
