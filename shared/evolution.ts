@@ -35,7 +35,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'paper-b-one-foot', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'paper-b-one-foot', 'paper-b-alternate', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /** paper-b's population, elite and generations, which every preset built on it keeps. */
@@ -175,6 +175,16 @@ export const PRESETS: Record<
       ...PAPER_B_SIZE,
       minScore: 1e-6,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'one-foot', mustEndUpright: true, headOnTop: true, capHeight: true, mustEndOnFeet: true },
+    },
+    printedMinScore: 1e-6,
+  },
+  // Decided after change 14's census (docs/RESULTS.md): its best vault over one foot.
+  'paper-b-alternate': {
+    description: 'paper-b-one-foot where the area is twice the lesser of the two feet\'s areas, so both feet must carry the walk (our extension, for --world authors)',
+    overrides: {
+      ...PAPER_B_SIZE,
+      minScore: 1e-6,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'alternate', mustEndUpright: true, headOnTop: true, capHeight: true, mustEndOnFeet: true },
     },
     printedMinScore: 1e-6,
   },

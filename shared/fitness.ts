@@ -28,7 +28,7 @@ export interface Frame {
   readonly head: readonly [number, number, number];
   /** The simulation's state, STATE_STRIDE numbers per box (p xyz first): read only under fitness.headOnTop. */
   readonly state?: ArrayLike<number>;
-  /** Each box's lowest point (height of its lowest corner): read only under fitness.footing 'start-feet' or 'one-foot', at prime. */
+  /** Each box's lowest point (height of its lowest corner): read only under fitness.footing 'start-feet', 'one-foot' or 'alternate', at prime. */
   readonly bottom?: ArrayLike<number>;
 }
 
@@ -114,12 +114,14 @@ export class FitnessAccumulator {
   private sz = 0;
   private cx = 0;
   private cz = 0;
+  /** footing 'alternate': the same four sums over the steps on each start-foot alone, [sx, sz, cx, cz] per foot. */
+  private readonly byFoot = [new Float64Array(4), new Float64Array(4)];
   private steps = 0;
   private counted = 0;
   private twoLimb = 0;
   private heightSum = 0;
   private readonly headIndex: number;
-  /** footing 'start-feet' or 'one-foot': the two LIMB boxes lowest at prime (the feet), else -1. */
+  /** footing 'start-feet', 'one-foot' or 'alternate': the two LIMB boxes lowest at prime (the feet), else -1. */
   private feet: [number, number] = [-1, -1];
   /** Consecutive scored steps, up to now, with the head below the threshold. */
   headBelowSteps = 0;
@@ -150,7 +152,7 @@ export class FitnessAccumulator {
     this.p0z = this.pz = f.head[2];
     this.prevLin.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.linvel[i]));
     this.prevAng.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.angvel[i]));
-    if (this.params.footing === 'start-feet' || this.params.footing === 'one-foot') this.feet = this.lowestLimbs(f);
+    if (this.params.footing === 'start-feet' || this.params.footing === 'one-foot' || this.params.footing === 'alternate') this.feet = this.lowestLimbs(f);
     this.primed = true;
   }
 
@@ -178,6 +180,7 @@ export class FitnessAccumulator {
     let bodyContact = false;
     let offStartFeet = false;
     let feetDown = 0;
+    let footDown = -1;
     for (let l = 0; l < this.limbs.length; l++) {
       const o = l * 3;
       if (f.touching[l]) {
@@ -186,7 +189,10 @@ export class FitnessAccumulator {
         if (limb.type === 'LIMB') limbContacts++;
         else bodyContact = true;
         if (l !== this.feet[0] && l !== this.feet[1]) offStartFeet = true;
-        else feetDown++;
+        else {
+          feetDown++;
+          footDown = l === this.feet[0] ? 0 : 1;
+        }
         const v = [f.linvel[o], f.linvel[o + 1], f.linvel[o + 2]];
         const w = [f.angvel[o], f.angvel[o + 1], f.angvel[o + 2]];
         const pv = this.prevLin, pw = this.prevAng;
@@ -237,7 +243,7 @@ export class FitnessAccumulator {
       (bodyContact ||
         (footing === 'two-limbs' && limbContacts > 2) ||
         (footing === 'start-feet' && offStartFeet) ||
-        (footing === 'one-foot' && (offStartFeet || feetDown !== 1)));
+        ((footing === 'one-foot' || footing === 'alternate') && (offStartFeet || feetDown !== 1)));
     const headBelowBox = this.params.headOnTop === true && !this.headIsHighest(f);
     const counted = jumped || offFeet || headBelowBox ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
     // capHeight: raising the head above its starting height earns nothing more
@@ -249,6 +255,13 @@ export class FitnessAccumulator {
       this.counted++;
       this.cx += dx;
       this.cz += dz;
+      if (footing === 'alternate') {
+        const b = this.byFoot[footDown];
+        b[0] += t * dx;
+        b[1] += t * dz;
+        b[2] += dx;
+        b[3] += dz;
+      }
     }
     this.px = hx;
     this.py = hy;
@@ -284,13 +297,17 @@ export class FitnessAccumulator {
   result(): FitnessResult {
     const ex = this.px - this.p0x;
     const ez = this.pz - this.p0z;
-    let area: number;
-    if (this.params.variant === 'authors-code') {
-      const n = Math.sqrt(this.cx * this.cx + this.cz * this.cz);
-      area = n > 0 ? (this.sx * this.cx + this.sz * this.cz) / n : 0;
-    } else {
-      area = ex * this.sx + ez * this.sz;
-    }
+    const areaOf = (sx: number, sz: number, cx: number, cz: number): number => {
+      if (this.params.variant !== 'authors-code') return ex * sx + ez * sz;
+      const n = Math.sqrt(cx * cx + cz * cz);
+      return n > 0 ? (sx * cx + sz * cz) / n : 0;
+    };
+    // 'alternate': both feet must carry the walk, so a vault or a stance on one foot scores 0
+    const [a, b] = this.byFoot;
+    const area =
+      this.params.footing === 'alternate'
+        ? 2 * Math.min(areaOf(a[0], a[1], a[2], a[3]), areaOf(b[0], b[1], b[2], b[3]))
+        : areaOf(this.sx, this.sz, this.cx, this.cz);
     const { damage, exempt } = this.totalDamage();
     const fitness = area / (1 + this.schedule.mu * damage);
     const seconds = this.steps * this.dt;

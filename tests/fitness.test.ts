@@ -285,6 +285,31 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(() => bare.prime(frame(6, { head: [0, 1, 0] }))).toThrow(/'one-foot' needs each box's lowest point/);
   });
 
+  it("footing: 'alternate' scores twice the lesser of the two feet's areas, so one foot alone scores 0", () => {
+    const limbs = torsoHeadLimbs(4);
+    const bottom = [-0.1, 0.9, 0.05, 0.3, 0, 0.05]; // the feet are limbs 4 and 2
+    const F2 = [0, 0, 1, 0, 0, 0], F4 = [0, 0, 0, 0, 1, 0], BOTH = [0, 0, 1, 0, 1, 0], OTHER = [0, 0, 1, 1, 0, 0];
+    const run = (footing: 'one-foot' | 'alternate', contacts: number[][], variant?: 'authors-code') => {
+      const acc = new FitnessAccumulator(limbs, SCHED, params({ footing, variant }), 0.1);
+      acc.prime({ ...frame(6, { head: [0, 1, 0] }), bottom });
+      contacts.forEach((touching, i) => acc.step(frame(6, { head: [0.2 * (i + 1), 1, 0], touching })));
+      return acc.result();
+    };
+    // a walk: 2, both, 4, both, 2, 4 — E = 1.2 m, S on foot 2 = 0.4, on foot 4 = 0.4
+    const walk = [F2, BOTH, F4, BOTH, F2, F4];
+    expect(run('one-foot', walk).area).toBeCloseTo(1.2 * 0.8, 12);
+    expect(run('alternate', walk).area).toBeCloseTo(2 * 1.2 * 0.4, 12);
+    // uneven: three steps on 2, one on 4 → twice the lesser, foot 4's
+    expect(run('alternate', [F2, F2, F4, F2, OTHER, BOTH]).area).toBeCloseTo(2 * 1.2 * 0.2, 12);
+    // a vault on one foot: everything on foot 2, nothing on 4 → 0 under 'alternate', not under 'one-foot'
+    const vault = [F2, F2, F2, F2, OTHER, OTHER];
+    expect(run('one-foot', vault).area).toBeCloseTo(1.2 * 0.8, 12);
+    expect(run('alternate', vault).area).toBe(0);
+    expect(run('alternate', vault).gait.headAboveFraction).toBeCloseTo(4 / 6, 12);
+    // the authors' code's area (S projected on the counted displacement), per foot: 0.2 on each → 0.4
+    expect(run('alternate', [F2, BOTH, F4, OTHER, OTHER, OTHER], 'authors-code').area).toBeCloseTo(0.4, 12);
+  });
+
   it('headOnTop drops the steps in which another box is above the head', () => {
     const limbs: LimbMass[] = [headOnly[0], { type: 'LIMB', mass: 1, inertia: [1, 1, 1] }];
     // four steps of 0.25 m along x at z0 = 1; the limb's centre at 0.5, 1.5 (above), 1 (level: the head counts), 0.2
