@@ -139,6 +139,11 @@ export class FitnessAccumulator {
     this.headIndex = limbs.findIndex((l) => l.type === 'HEAD');
   }
 
+  /** The start-feet ('start-feet', 'one-foot', 'alternate'), lowest first, once primed; else [-1, -1]. */
+  get startFeet(): readonly [number, number] {
+    return this.feet;
+  }
+
   /** z0, the head's height when scoring started. */
   get headStart(): number {
     return this.z0;

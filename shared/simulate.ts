@@ -210,6 +210,11 @@ export class Simulation {
     this.readState();
   }
 
+  /** The fitness's start-feet (box indices), once scoring has started, under a footing that names them; else [-1, -1]. */
+  get startFeet(): readonly [number, number] {
+    return this.fitness.startFeet;
+  }
+
   get finished(): boolean {
     return this.done;
   }

@@ -278,6 +278,10 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(run().area).toBeCloseTo(1.44, 12);
     expect(run('start-feet').area).toBeCloseTo(0.96, 12);
     expect(run('one-foot').area).toBeCloseTo(0.48, 12);
+    const primed = new FitnessAccumulator(limbs, SCHED, params({ footing: 'one-foot' }), 0.1);
+    expect(primed.startFeet).toEqual([-1, -1]);
+    primed.prime({ ...frame(6, { head: [0, 1, 0] }), bottom });
+    expect(primed.startFeet).toEqual([4, 2]);
     expect(run('one-foot').gait.headAboveFraction).toBeCloseTo(2 / 6, 12);
     // limb 5 lower than 2: the feet are 4 and 5, so step 1 (on 2) breaks the rule and step 3 (on 4) alone keeps it
     expect(run('one-foot', [-0.1, 0.9, 0.05, 0.3, 0, 0.01]).area).toBeCloseTo(0.24, 12);

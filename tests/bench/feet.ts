@@ -1,0 +1,60 @@
+/**
+ * The start-feet of every generation's best creature, and how its grounded
+ * steps fall on them: on foot A alone, on foot B alone, on both and nothing
+ * else (fitness.footing 'start-feet', 'one-foot', 'alternate'; docs/RESULTS.md,
+ * changes 14 and 15). Replays each creature and checks it gives its archived score.
+ *
+ *   node --import tsx tests/bench/feet.ts --db data/authors-b-c15.db --run 1 [--json]
+ */
+import { parseArgs } from 'node:util';
+import { Archive } from '../../server/archive.ts';
+import { loadNodeEngine } from '../../server/node-engine.ts';
+import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
+import { GaitAccumulator } from '../../shared/gait.ts';
+import { Simulation } from '../../shared/simulate.ts';
+
+const { values } = parseArgs({ options: { db: { type: 'string' }, run: { type: 'string' }, json: { type: 'boolean' } } });
+const archive = Archive.open(values.db ?? 'data/upright.db');
+const runId = Number(values.run ?? 1);
+const run = archive.getRun(runId);
+if (!run) throw new Error(`no run ${runId}`);
+const params = evolutionParamsSchema.parse(run.params);
+const engine = await loadNodeEngine(params.sim.rapierBuild);
+const rows = [];
+for (const s of archive.generationStats(runId)) {
+  if (s.bestCreatureId === null) continue;
+  const c = archive.getCreature(s.bestCreatureId)!;
+  const sim = new Simulation(engine, c.genome, evaluationParamsFor(params, c.generation));
+  let grounded = 0, onA = 0, onB = 0, onBoth = 0, feet: readonly [number, number] = [-1, -1];
+  try {
+    const gait = GaitAccumulator.for(sim);
+    do {
+      const g = gait.observe(sim);
+      if (!g) continue;
+      feet = sim.startFeet;
+      if (g.ground.length === 0) continue;
+      grounded++;
+      const a = g.ground.includes(feet[0]), b = g.ground.includes(feet[1]);
+      const others = g.ground.length - Number(a) - Number(b);
+      if (others > 0) continue;
+      if (a && b) onBoth++;
+      else if (a) onA++;
+      else onB++;
+    } while (sim.step());
+    const exact = sim.result().fitness === c.fitness;
+    const share = (k: number) => (grounded > 0 ? k / grounded : 0);
+    rows.push({ generation: c.generation, id: c.id, fitness: c.fitness, exact, feet, groundedSteps: grounded, footA: share(onA), footB: share(onB), both: share(onBoth) });
+  } finally {
+    sim.dispose();
+  }
+}
+if (values.json) console.log(JSON.stringify(rows));
+else {
+  const pct = (x: number) => `${Math.round(100 * x)}%`.padStart(4);
+  for (const r of rows) {
+    console.log(
+      `gen ${String(r.generation).padStart(3)}  #${r.id}  f ${r.fitness.toFixed(2).padStart(8)}  feet ${r.feet[0]}+${r.feet[1]}: of the grounded steps ${pct(r.footA)} on ${r.feet[0]} alone, ${pct(r.footB)} on ${r.feet[1]} alone, ${pct(r.both)} on both${r.exact ? '' : '  (replay differs!)'}`,
+    );
+  }
+}
+archive.close();
