@@ -4,33 +4,22 @@
  *
  *   node --import tsx tests/bench/census.ts --db data/authors-b.db --run 1 [--json]
  */
-import { parseArgs } from 'node:util';
-import { Archive } from '../../server/archive.ts';
 import { traceCreature } from '../../server/trace.ts';
-import { loadNodeEngine } from '../../server/node-engine.ts';
-import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
+import { openRunBests } from './run-bests.ts';
 
-const { values } = parseArgs({ options: { db: { type: 'string' }, run: { type: 'string' }, json: { type: 'boolean' } } });
-const archive = Archive.open(values.db ?? 'data/upright.db');
-const runId = Number(values.run ?? 1);
-const run = archive.getRun(runId);
-if (!run) throw new Error(`no run ${runId}`);
-const params = evolutionParamsSchema.parse(run.params);
-const engine = await loadNodeEngine(params.sim.rapierBuild);
+const { archive, engine, bests, json } = await openRunBests();
 const rows = [];
-for (const s of archive.generationStats(runId)) {
-  if (s.bestCreatureId === null) continue;
-  const c = archive.getCreature(s.bestCreatureId)!;
-  const t = traceCreature(engine, c.genome, evaluationParamsFor(params, c.generation), 1);
+for (const { creature: c, params } of bests) {
+  const t = traceCreature(engine, c.genome, params, 1);
   const g = t.summary.gait;
   const exact = t.result.fitness === c.fitness;
   rows.push({ generation: c.generation, id: c.id, fitness: c.fitness, exact, ...g });
-  if (!values.json) {
+  if (!json) {
     const pct = (x: number) => `${Math.round(100 * x)}%`;
     console.log(
       `gen ${String(c.generation).padStart(3)}  #${c.id}  f ${c.fitness.toFixed(2).padStart(8)}  ${g.class.padEnd(8)} head on top ${pct(g.headHighest)}, counted ${pct(g.headCounted)}, limbs only ${pct(g.limbsOnly)}, pair ${pct(g.carried)} (both ${pct(g.pairBoth)}, one ${pct(g.pairSingle)}), body down ${pct(g.bodyDown)}, airborne ${pct(g.airborne)}, flips ${g.torsoFlips}, ${g.distance.toFixed(2)} m / body ${g.bodyLength.toFixed(2)} m${exact ? '' : '  (replay differs!)'}`,
     );
   }
 }
-if (values.json) console.log(JSON.stringify(rows));
+if (json) console.log(JSON.stringify(rows));
 archive.close();

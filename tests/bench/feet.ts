@@ -6,25 +6,14 @@
  *
  *   node --import tsx tests/bench/feet.ts --db data/authors-b-c15.db --run 1 [--json]
  */
-import { parseArgs } from 'node:util';
-import { Archive } from '../../server/archive.ts';
-import { loadNodeEngine } from '../../server/node-engine.ts';
-import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
 import { GaitAccumulator } from '../../shared/gait.ts';
 import { Simulation } from '../../shared/simulate.ts';
+import { openRunBests } from './run-bests.ts';
 
-const { values } = parseArgs({ options: { db: { type: 'string' }, run: { type: 'string' }, json: { type: 'boolean' } } });
-const archive = Archive.open(values.db ?? 'data/upright.db');
-const runId = Number(values.run ?? 1);
-const run = archive.getRun(runId);
-if (!run) throw new Error(`no run ${runId}`);
-const params = evolutionParamsSchema.parse(run.params);
-const engine = await loadNodeEngine(params.sim.rapierBuild);
+const { archive, engine, bests, json } = await openRunBests();
 const rows = [];
-for (const s of archive.generationStats(runId)) {
-  if (s.bestCreatureId === null) continue;
-  const c = archive.getCreature(s.bestCreatureId)!;
-  const sim = new Simulation(engine, c.genome, evaluationParamsFor(params, c.generation));
+for (const { creature: c, params } of bests) {
+  const sim = new Simulation(engine, c.genome, params);
   let grounded = 0, onA = 0, onB = 0, onBoth = 0, feet: readonly [number, number] = [-1, -1];
   try {
     const gait = GaitAccumulator.for(sim);
@@ -48,7 +37,7 @@ for (const s of archive.generationStats(runId)) {
     sim.dispose();
   }
 }
-if (values.json) console.log(JSON.stringify(rows));
+if (json) console.log(JSON.stringify(rows));
 else {
   const pct = (x: number) => `${Math.round(100 * x)}%`.padStart(4);
   for (const r of rows) {
