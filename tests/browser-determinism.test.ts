@@ -9,7 +9,9 @@
 import { fileURLToPath } from 'node:url';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { readGallery } from '../server/gallery.ts';
 import { loadNodeEngine, readKernelBytes } from '../server/node-engine.ts';
+import { evaluationParamsFor, evolutionParamsSchema } from '../shared/evolution.ts';
 import type { Genome } from '../shared/genome.ts';
 import { DEFAULT_SIM_PARAMS, RAPIER_BUILDS, type RapierBuild, evaluationParams } from '../shared/params.ts';
 import { randomGenome } from '../shared/random-genome.ts';
@@ -20,6 +22,7 @@ import { type Canonical, canonicalize, diffCanonical, toExactJson } from './help
 import { type StaticServer, bundleForBrowser, chromiumAvailable, chromiumPath, collectPageErrors, launchChromium, serveStatic } from './helpers/browser.ts';
 
 const ENTRY = fileURLToPath(new URL('./browser/determinism-entry.ts', import.meta.url));
+const GALLERY = fileURLToPath(new URL('../public/gallery.json.gz', import.meta.url));
 const SEED = 777;
 const GENOMES = 20;
 const GENOMES_PER_BUILD = 3;
@@ -135,6 +138,22 @@ describe.skipIf(SKIP)('Node vs headless Chromium: bit-identical evaluations', ()
     // cut short ended with a flag (compared bit for bit too)
     expect(results.filter((r) => r.steps === 300).length).toBeGreaterThanOrEqual(GENOMES - 4);
     for (const r of results) if (r.steps !== 300) expect(r.flags.length).toBeGreaterThan(0);
+  });
+
+  // The creatures a user is first shown: evolved ones, in every world, step and fitness rule the gallery holds.
+  it("replays the best creature of every shipped gallery run bit-identically, each with its run's parameters", async () => {
+    const { gallery } = readGallery(GALLERY);
+    const jobs = gallery.runs.map((run) => {
+      const last = run.generations.at(-1)!.bestCreature!;
+      const c = run.creatures.find((x) => x.generation === last.generation && x.index === last.index)!;
+      return { title: run.title, fitness: c.fitness, genome: c.genome, params: evaluationParamsFor(evolutionParamsSchema.parse(run.params), c.generation) };
+    });
+    expect(new Set(jobs.map((j) => j.params.sim.dt)).size, 'the gallery holds more than one step').toBeGreaterThan(1);
+    const node: EvaluationResult[] = [];
+    for (const j of jobs) node.push(evaluate(await loadNodeEngine(j.params.sim.rapierBuild), j.genome, j.params));
+    node.forEach((r, i) => expect(r.fitness, `${jobs[i].title}: Node against its archived score`).toBe(jobs[i].fitness));
+    const browserJson = await inPage('runJobs', `${server!.url}/kernel.wasm`, toExactJson(jobs.map(({ genome, params }) => ({ genome, params }))));
+    expectBitIdentical('the shipped gallery', node, JSON.parse(browserJson) as Canonical);
   });
 
   // The full default evaluation length here: fewer genomes, longer trajectories.

@@ -7,7 +7,7 @@
  */
 import { type Engine, loadEngine } from '../../shared/engine.ts';
 import type { Genome } from '../../shared/genome.ts';
-import { type FitnessParams, type RapierBuild, type SimParams, evaluationParams } from '../../shared/params.ts';
+import { type EvaluationParams, type FitnessParams, type RapierBuild, type SimParams, evaluationParams } from '../../shared/params.ts';
 import { randomGenome } from '../../shared/random-genome.ts';
 import { Rng } from '../../shared/rng.ts';
 import { evaluate } from '../../shared/simulate.ts';
@@ -22,6 +22,8 @@ export interface ParamsOverrides {
 export interface DeterminismApi {
   /** Evaluates each genome (given as bit-exact JSON of Genome[]); returns bit-exact JSON of EvaluationResult[]. */
   runEvaluations(kernelUrl: string, build: RapierBuild, genomesExactJson: string, paramsOverrides: ParamsOverrides): Promise<string>;
+  /** Evaluates each {genome, params} (bit-exact JSON, params whole as a run would give them); returns bit-exact JSON of EvaluationResult[]. */
+  runJobs(kernelUrl: string, jobsExactJson: string): Promise<string>;
   /** randomGenome(Rng.from(...keys, i), kernel) for i < count; returns bit-exact JSON of {genome, tries}[]. */
   generateGenomes(kernelUrl: string, keys: number[], count: number): Promise<string>;
   userAgent(): string;
@@ -61,6 +63,12 @@ const api: DeterminismApi = {
     const engine = await engineFor(kernelUrl, build);
     const genomes = fromExactJson<Genome[]>(genomesExactJson);
     return toExactJson(genomes.map((g) => evaluate(engine, g, params)));
+  },
+  async runJobs(kernelUrl, jobsExactJson) {
+    const jobs = fromExactJson<{ genome: Genome; params: EvaluationParams }[]>(jobsExactJson);
+    const results = [];
+    for (const { genome, params } of jobs) results.push(evaluate(await engineFor(kernelUrl, params.sim.rapierBuild), genome, params));
+    return toExactJson(results);
   },
   async generateGenomes(kernelUrl, keys, count) {
     const engine = await engineFor(kernelUrl, 'compat');
