@@ -123,6 +123,9 @@ export class FitnessAccumulator {
   private readonly headIndex: number;
   /** footing 'start-feet', 'one-foot' or 'alternate': the two LIMB boxes lowest at prime (the feet), else -1. */
   private feet: [number, number] = [-1, -1];
+  /** The footing names the feet at prime; and counts a step only on one of them alone ('one-foot', 'alternate'). */
+  private readonly namesFeet: boolean;
+  private readonly oneFootAlone: boolean;
   /** Consecutive scored steps, up to now, with the head below the threshold. */
   headBelowSteps = 0;
 
@@ -137,6 +140,8 @@ export class FitnessAccumulator {
     this.prevLin = new Float64Array(limbs.length * 3);
     this.prevAng = new Float64Array(limbs.length * 3);
     this.headIndex = limbs.findIndex((l) => l.type === 'HEAD');
+    this.oneFootAlone = params.footing === 'one-foot' || params.footing === 'alternate';
+    this.namesFeet = this.oneFootAlone || params.footing === 'start-feet';
   }
 
   /** The start-feet ('start-feet', 'one-foot', 'alternate'), lowest first, once primed; else [-1, -1]. */
@@ -157,7 +162,7 @@ export class FitnessAccumulator {
     this.p0z = this.pz = f.head[2];
     this.prevLin.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.linvel[i]));
     this.prevAng.set(Array.from({ length: this.limbs.length * 3 }, (_, i) => f.angvel[i]));
-    if (this.params.footing === 'start-feet' || this.params.footing === 'one-foot' || this.params.footing === 'alternate') this.feet = this.lowestLimbs(f);
+    if (this.namesFeet) this.feet = this.lowestLimbs(f);
     this.primed = true;
   }
 
@@ -248,7 +253,7 @@ export class FitnessAccumulator {
       (bodyContact ||
         (footing === 'two-limbs' && limbContacts > 2) ||
         (footing === 'start-feet' && offStartFeet) ||
-        ((footing === 'one-foot' || footing === 'alternate') && (offStartFeet || feetDown !== 1)));
+        (this.oneFootAlone && (offStartFeet || feetDown !== 1)));
     const headBelowBox = this.params.headOnTop === true && !this.headIsHighest(f);
     const counted = jumped || offFeet || headBelowBox ? 0 : headThreshold(hy, this.z0, this.params.delta, this.params.strictThreshold);
     // capHeight: raising the head above its starting height earns nothing more

@@ -238,18 +238,22 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(run('two-limbs').gait.headAboveFraction).toBe(0.5);
   });
 
+  // The footings that name feet, on a torso, a head and limbs 2–5. Lowest points at prime: the torso lowest of all
+  // (not a LIMB), then limbs 4 and 2 tied with 5 → the feet are 4 and 2.
+  const feetLimbs = torsoHeadLimbs(4);
+  const FEET_BOTTOM = [-0.1, 0.9, 0.05, 0.3, 0, 0.05];
+  /** Steps of 0.2 m along x at z0 = 1, on the given ground sets, primed with `bottom` as each box's lowest point. */
+  const onGround = (contacts: number[][], fitness: Partial<FitnessParams>, bottom: number[] | undefined = FEET_BOTTOM) => {
+    const acc = new FitnessAccumulator(feetLimbs, SCHED, params(fitness), 0.1);
+    acc.prime({ ...frame(6, { head: [0, 1, 0] }), bottom });
+    contacts.forEach((touching, i) => acc.step(frame(6, { head: [0.2 * (i + 1), 1, 0], touching })));
+    return acc.result();
+  };
+
   it("footing: 'start-feet' counts only steps on the two LIMB boxes lowest at prime, whichever of them is down", () => {
-    const limbs = torsoHeadLimbs(4);
-    // lowest points at prime: the torso lowest of all (not a LIMB), then limbs 4 and 2 tied with 5 → the feet are 4 and 2
-    const bottom = [-0.1, 0.9, 0.05, 0.3, 0, 0.05];
-    // five steps of 0.2 m along x at z0 = 1, on: foot 2; feet 2 and 4; foot 4 and limb 3; limb 5 alone; foot 4 and the torso
+    // five steps, on: foot 2; feet 2 and 4; foot 4 and limb 3; limb 5 alone; foot 4 and the torso
     const contacts = [[0, 0, 1, 0, 0, 0], [0, 0, 1, 0, 1, 0], [0, 0, 0, 1, 1, 0], [0, 0, 0, 0, 0, 1], [1, 0, 0, 0, 1, 0]];
-    const run = (footing?: 'two-limbs' | 'start-feet', primeBottom: number[] | undefined = bottom) => {
-      const acc = new FitnessAccumulator(limbs, SCHED, params({ footing }), 0.1);
-      acc.prime({ ...frame(6, { head: [0, 1, 0] }), bottom: primeBottom });
-      contacts.forEach((touching, i) => acc.step(frame(6, { head: [0.2 * (i + 1), 1, 0], touching })));
-      return acc.result();
-    };
+    const run = (footing?: 'two-limbs' | 'start-feet', bottom?: number[]) => onGround(contacts, { footing }, bottom);
     // every step: A = 1; 'two-limbs': steps 1–4 (0.8); 'start-feet': steps 1 and 2 only (0.4)
     expect(run().area).toBeCloseTo(1, 12);
     expect(run('two-limbs').area).toBeCloseTo(0.8, 12);
@@ -257,48 +261,32 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(run('start-feet').gait.headAboveFraction).toBe(0.4);
     // limb 5 a little lower than 2: the feet are 4 and 5, and only step 4 (on 5 alone) keeps to them
     expect(run('start-feet', [-0.1, 0.9, 0.05, 0.3, 0, 0.01]).area).toBeCloseTo(0.2, 12);
-    const bare = new FitnessAccumulator(limbs, SCHED, params({ footing: 'start-feet' }), 0.1);
+    const bare = new FitnessAccumulator(feetLimbs, SCHED, params({ footing: 'start-feet' }), 0.1);
     expect(() => bare.prime(frame(6, { head: [0, 1, 0] }))).toThrow(/lowest point/);
   });
 
   it("footing: 'one-foot' counts only steps on exactly one of the two start-feet, and nothing else", () => {
-    const limbs = torsoHeadLimbs(4);
-    // as above: the feet are limbs 4 and 2
-    const bottom = [-0.1, 0.9, 0.05, 0.3, 0, 0.05];
-    // six steps of 0.2 m along x at z0 = 1, on: foot 2; feet 2 and 4 (double support); foot 4; nothing (flight);
-    // foot 4 and limb 3; foot 2 and the torso
+    // six steps, on: foot 2; feet 2 and 4 (double support); foot 4; nothing (flight); foot 4 and limb 3; foot 2 and the torso
     const contacts = [[0, 0, 1, 0, 0, 0], [0, 0, 1, 0, 1, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 0], [0, 0, 0, 1, 1, 0], [1, 0, 1, 0, 0, 0]];
-    const run = (footing?: 'start-feet' | 'one-foot', primeBottom: number[] | undefined = bottom) => {
-      const acc = new FitnessAccumulator(limbs, SCHED, params({ footing }), 0.1);
-      acc.prime({ ...frame(6, { head: [0, 1, 0] }), bottom: primeBottom });
-      contacts.forEach((touching, i) => acc.step(frame(6, { head: [0.2 * (i + 1), 1, 0], touching })));
-      return acc.result();
-    };
+    const run = (footing?: 'start-feet' | 'one-foot', bottom?: number[]) => onGround(contacts, { footing }, bottom);
     // A = E·S with E = 1.2 m; 'start-feet': S over steps 1–4 (flight touches nothing else); 'one-foot': steps 1 and 3 only
     expect(run().area).toBeCloseTo(1.44, 12);
     expect(run('start-feet').area).toBeCloseTo(0.96, 12);
     expect(run('one-foot').area).toBeCloseTo(0.48, 12);
-    const primed = new FitnessAccumulator(limbs, SCHED, params({ footing: 'one-foot' }), 0.1);
+    const primed = new FitnessAccumulator(feetLimbs, SCHED, params({ footing: 'one-foot' }), 0.1);
     expect(primed.startFeet).toEqual([-1, -1]);
-    primed.prime({ ...frame(6, { head: [0, 1, 0] }), bottom });
+    primed.prime({ ...frame(6, { head: [0, 1, 0] }), bottom: FEET_BOTTOM });
     expect(primed.startFeet).toEqual([4, 2]);
     expect(run('one-foot').gait.headAboveFraction).toBeCloseTo(2 / 6, 12);
     // limb 5 lower than 2: the feet are 4 and 5, so step 1 (on 2) breaks the rule and step 3 (on 4) alone keeps it
     expect(run('one-foot', [-0.1, 0.9, 0.05, 0.3, 0, 0.01]).area).toBeCloseTo(0.24, 12);
-    const bare = new FitnessAccumulator(limbs, SCHED, params({ footing: 'one-foot' }), 0.1);
+    const bare = new FitnessAccumulator(feetLimbs, SCHED, params({ footing: 'one-foot' }), 0.1);
     expect(() => bare.prime(frame(6, { head: [0, 1, 0] }))).toThrow(/'one-foot' needs each box's lowest point/);
   });
 
   it("footing: 'alternate' scores twice the lesser of the two feet's areas, so one foot alone scores 0", () => {
-    const limbs = torsoHeadLimbs(4);
-    const bottom = [-0.1, 0.9, 0.05, 0.3, 0, 0.05]; // the feet are limbs 4 and 2
     const F2 = [0, 0, 1, 0, 0, 0], F4 = [0, 0, 0, 0, 1, 0], BOTH = [0, 0, 1, 0, 1, 0], OTHER = [0, 0, 1, 1, 0, 0];
-    const run = (footing: 'one-foot' | 'alternate', contacts: number[][], variant?: 'authors-code') => {
-      const acc = new FitnessAccumulator(limbs, SCHED, params({ footing, variant }), 0.1);
-      acc.prime({ ...frame(6, { head: [0, 1, 0] }), bottom });
-      contacts.forEach((touching, i) => acc.step(frame(6, { head: [0.2 * (i + 1), 1, 0], touching })));
-      return acc.result();
-    };
+    const run = (footing: 'one-foot' | 'alternate', contacts: number[][], variant?: 'authors-code') => onGround(contacts, { footing, variant });
     // a walk: 2, both, 4, both, 2, 4 — E = 1.2 m, S on foot 2 = 0.4, on foot 4 = 0.4
     const walk = [F2, BOTH, F4, BOTH, F2, F4];
     expect(run('one-foot', walk).area).toBeCloseTo(1.2 * 0.8, 12);
