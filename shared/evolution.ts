@@ -6,7 +6,7 @@
  */
 import { z } from 'zod';
 import type { Genome } from './genome.ts';
-import { type EvaluationParams, DEFAULT_FITNESS_PARAMS, DEFAULT_SIM_PARAMS } from './params.ts';
+import { type EvaluationParams, DEFAULT_FITNESS_PARAMS, DEFAULT_SIM_PARAMS, fitnessParamsIssue } from './params.ts';
 import { EVOLUTION_PARAMS, type Fields, type Node, defaultsOf, schemaOf } from './run-params.ts';
 import { Rng } from './rng.ts';
 import type { KernelMath } from './kernel.ts';
@@ -18,13 +18,16 @@ import { develop } from './develop.ts';
 import { checkQuality } from './quality.ts';
 
 /**
- * A run's parameters (shared/run-params.ts), and the one rule across them:
- * the elite must leave room for bred children, and some operator must breed.
+ * A run's parameters (shared/run-params.ts), and the rules across them: the
+ * elite must leave room for bred children, some operator must breed, and the
+ * fitness's own (fitnessParamsIssue).
  */
 export const evolutionParamsSchema = schemaOf(EVOLUTION_PARAMS).superRefine((p, ctx) => {
   if (p.elite >= p.population) ctx.addIssue({ code: 'custom', path: ['elite'], message: 'elite must be smaller than population' });
   const w = Object.values(p.operators).reduce((a, b) => a + b, 0);
   if (!(w > 0)) ctx.addIssue({ code: 'custom', path: ['operators'], message: 'at least one operator needs a positive weight' });
+  const issue = fitnessParamsIssue(p.fitness);
+  if (issue) ctx.addIssue({ code: 'custom', path: ['fitness', 'endsOffFeet'], message: issue });
 });
 export type EvolutionParams = z.infer<typeof evolutionParamsSchema>;
 
@@ -35,7 +38,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'paper-b-one-foot', 'paper-b-alternate', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'paper-b-one-foot', 'paper-b-alternate', 'paper-b-feet-only', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /** paper-b's population, elite and generations, which every preset built on it keeps. */
@@ -185,6 +188,16 @@ export const PRESETS: Record<
       ...PAPER_B_SIZE,
       minScore: 1e-6,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'alternate', mustEndUpright: true, headOnTop: true, capHeight: true, mustEndOnFeet: true },
+    },
+    printedMinScore: 1e-6,
+  },
+  // Built after change 16's first half (docs/RESULTS.md): its bests step on each foot alone in turn and rest on other limbs between.
+  'paper-b-feet-only': {
+    description: 'paper-b-alternate where the evaluation ends the moment any box but the two feet touches the ground (our extension, for --world authors)',
+    overrides: {
+      ...PAPER_B_SIZE,
+      minScore: 1e-6,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'alternate', mustEndUpright: true, headOnTop: true, capHeight: true, mustEndOnFeet: true, endsOffFeet: true },
     },
     printedMinScore: 1e-6,
   },

@@ -8,7 +8,7 @@
  * is Rapier's (x, z).
  */
 import type { LimbType } from './genome.ts';
-import type { FitnessParams, GenerationSchedule } from './params.ts';
+import { type FitnessParams, type GenerationSchedule, FEET_FOOTINGS, fitnessParamsIssue } from './params.ts';
 import { STATE_STRIDE } from './kernel.ts';
 
 export interface LimbMass {
@@ -128,6 +128,7 @@ export class FitnessAccumulator {
   private readonly oneFootAlone: boolean;
   /** Consecutive scored steps, up to now, with the head below the threshold. */
   headBelowSteps = 0;
+  private offFeetBox = -1;
 
   constructor(
     private readonly limbs: readonly LimbMass[],
@@ -141,7 +142,14 @@ export class FitnessAccumulator {
     this.prevAng = new Float64Array(limbs.length * 3);
     this.headIndex = limbs.findIndex((l) => l.type === 'HEAD');
     this.oneFootAlone = params.footing === 'one-foot' || params.footing === 'alternate';
-    this.namesFeet = this.oneFootAlone || params.footing === 'start-feet';
+    this.namesFeet = FEET_FOOTINGS.includes(params.footing ?? '');
+    const issue = fitnessParamsIssue(params);
+    if (issue) throw new Error(`fitness.${issue}`);
+  }
+
+  /** endsOffFeet: the first box but the start-feet to touch the ground (the lowest index on that step), which ends the evaluation; else -1. */
+  get leftFeetOn(): number {
+    return this.offFeetBox;
   }
 
   /** The start-feet ('start-feet', 'one-foot', 'alternate'), lowest first, once primed; else [-1, -1]. */
@@ -198,8 +206,10 @@ export class FitnessAccumulator {
         this.touchedEver[l] = true;
         if (limb.type === 'LIMB') limbContacts++;
         else bodyContact = true;
-        if (l !== this.feet[0] && l !== this.feet[1]) offStartFeet = true;
-        else {
+        if (l !== this.feet[0] && l !== this.feet[1]) {
+          if (this.params.endsOffFeet && this.offFeetBox < 0) this.offFeetBox = l;
+          offStartFeet = true;
+        } else {
           feetDown++;
           footDown = l === this.feet[0] ? 0 : 1;
         }

@@ -19,6 +19,17 @@ export const fitnessParamsSchema = schemaOf(FITNESS_PARAMS);
 export type FitnessParams = Readonly<z.infer<typeof fitnessParamsSchema>>;
 export const DEFAULT_FITNESS_PARAMS: FitnessParams = Object.freeze(defaultsOf(FITNESS_PARAMS) as FitnessParams);
 
+/** The footings that name the two start-feet (FitnessAccumulator reads them at prime). */
+export const FEET_FOOTINGS: readonly string[] = ['start-feet', 'one-foot', 'alternate'];
+
+/** What is wrong across the fitness parameters, if anything: the one rule one field's bounds cannot say. */
+export function fitnessParamsIssue(f: Pick<FitnessParams, 'footing' | 'endsOffFeet'>): string | undefined {
+  if (f.endsOffFeet && !FEET_FOOTINGS.includes(f.footing ?? '')) {
+    return `endsOffFeet needs footing ${FEET_FOOTINGS.map((x) => `'${x}'`).join(', ')} (the start-feet it keeps to), not ${f.footing === undefined ? 'none' : `'${f.footing}'`}`;
+  }
+  return undefined;
+}
+
 /** What one evaluation needs besides the genome. */
 export const evaluationParamsSchema = z
   .object({
@@ -26,7 +37,11 @@ export const evaluationParamsSchema = z
     fitness: fitnessParamsSchema,
     generation: z.number().int().min(0).max(100000),
   })
-  .strict();
+  .strict()
+  .superRefine((p, ctx) => {
+    const issue = fitnessParamsIssue(p.fitness);
+    if (issue) ctx.addIssue({ code: 'custom', path: ['fitness', 'endsOffFeet'], message: issue });
+  });
 export type EvaluationParams = Readonly<{ sim: SimParams; fitness: FitnessParams; generation: number }>;
 
 /** The per-generation quantities every creature of generation g is scored with. */

@@ -187,6 +187,8 @@ export const FITNESS_PARAMS = group({
   capHeight: bool({ optional: true, source: 'choice', label: 'height capped at z0', help: 'the area weighs a counted step by min(z, z0) instead of z: a head raised above its starting height earns no more than one kept there' }),
   // off in the paper presets; issue 13 item 7, change 8
   mustEndOnFeet: bool({ optional: true, source: 'choice', label: 'ends on its feet', help: 'a creature whose TORSO or HEAD box touches the ground at the end scores 0, flagged fell (what mustEndUpright misses: a torso resting on the ground with the head still above the threshold)' }),
+  // off in the paper presets; issue 13 item 7, change 17
+  endsOffFeet: bool({ optional: true, source: 'choice', label: 'ends off its feet', help: "the evaluation ends at the first step on which any box but the two start-feet touches the ground (needs footing 'start-feet', 'one-foot' or 'alternate'): the score is what it was then, and the end rules judge that moment" }),
 });
 
 export const EVOLUTION_PARAMS = group({

@@ -417,7 +417,12 @@ export class Simulation {
       this.earlyStopChecked = true;
       this.earlyStopped = this.fitness.result().fitness < this.earlyStopMinScore;
     }
-    if (this.stepIndex >= this.totalSteps || this.earlyStopped) {
+    const offFeet = this.fitness.leftFeetOn;
+    if (this.stepIndex >= this.totalSteps || this.earlyStopped || offFeet >= 0) {
+      if (offFeet >= 0) {
+        const at = (this.stepIndex * this.params.sim.dt).toFixed(3);
+        this.notes.push(`it left its feet at ${at} s: its ${this.body.limbs[offFeet].type} (box ${offFeet}) touched the ground, which ends the evaluation (endsOffFeet)`);
+      }
       if (!this.earlyStopped && this.stepIndex > this.settleSteps) this.checkEnd();
       this.done = true;
       return false;
@@ -438,7 +443,7 @@ export class Simulation {
     this.readState();
   }
 
-  /** The end-of-evaluation rules (mustEndUpright, mustEndOnFeet): a creature that breaks one scores 0, flagged 'fell'. */
+  /** The end-of-evaluation rules (mustEndUpright, mustEndOnFeet), at the last step or where endsOffFeet ended it: a creature that breaks one scores 0, flagged 'fell'. */
   private checkEnd(): void {
     const { mustEndUpright, mustEndOnFeet, delta } = this.params.fitness;
     const z0 = this.fitness.headStart;

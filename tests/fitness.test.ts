@@ -4,7 +4,7 @@
  */
 import { describe, expect, it } from 'vitest';
 import { FitnessAccumulator, type Frame, type LimbMass, headThreshold } from '../shared/fitness.ts';
-import { DEFAULT_FITNESS_PARAMS, type FitnessParams, scheduleFor } from '../shared/params.ts';
+import { DEFAULT_FITNESS_PARAMS, type FitnessParams, evaluationParams, scheduleFor } from '../shared/params.ts';
 import { STATE_STRIDE } from '../shared/kernel.ts';
 
 const ID = [0, 0, 0, 1];
@@ -300,6 +300,26 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(run('alternate', vault).gait.headAboveFraction).toBeCloseTo(4 / 6, 12);
     // the authors' code's area (S projected on the counted displacement), per foot: 0.2 on each → 0.4
     expect(run('alternate', [F2, BOTH, F4, OTHER, OTHER, OTHER], 'authors-code').area).toBeCloseTo(0.4, 12);
+  });
+
+  it('endsOffFeet: the first step on which any box but the two start-feet touches the ground is named, and the rule needs a footing that names feet', () => {
+    const walkThenOff = (contacts: number[][], endsOffFeet?: boolean) => {
+      const acc = new FitnessAccumulator(feetLimbs, SCHED, params({ footing: 'alternate', endsOffFeet }), 0.1);
+      acc.prime({ ...frame(6, { head: [0, 1, 0] }), bottom: FEET_BOTTOM });
+      return contacts.map((touching, i) => {
+        acc.step(frame(6, { head: [0.2 * (i + 1), 1, 0], touching }));
+        return acc.leftFeetOn;
+      });
+    };
+    // on: foot 2; feet 2 and 4; nothing; foot 4; foot 4 with limbs 3 and 5 (the lower index is named); the torso
+    const steps = [[0, 0, 1, 0, 0, 0], [0, 0, 1, 0, 1, 0], [0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 1, 1, 1], [1, 0, 0, 0, 0, 0]];
+    expect(walkThenOff(steps, true)).toEqual([-1, -1, -1, -1, 3, 3]);
+    expect(walkThenOff([steps[0], steps[5]], true)).toEqual([-1, 0]);
+    expect(walkThenOff(steps)).toEqual([-1, -1, -1, -1, -1, -1]);
+    expect(() => evaluationParams({ fitness: { endsOffFeet: true } })).toThrow(/endsOffFeet needs footing 'start-feet', 'one-foot', 'alternate' \(the start-feet it keeps to\), not none/);
+    expect(() => evaluationParams({ fitness: { endsOffFeet: true, footing: 'two-limbs' } })).toThrow(/not 'two-limbs'/);
+    expect(evaluationParams({ fitness: { endsOffFeet: true, footing: 'start-feet' } }).fitness.endsOffFeet).toBe(true);
+    expect(() => new FitnessAccumulator(feetLimbs, SCHED, params({ endsOffFeet: true, footing: 'limbs' }), 0.1)).toThrow(/^fitness\.endsOffFeet needs footing/);
   });
 
   it('headOnTop drops the steps in which another box is above the head', () => {

@@ -11,6 +11,7 @@ import { Rng } from '../shared/rng.ts';
 import type { Connection, Genome } from '../shared/genome.ts';
 import { engine } from './helpers/engine.ts';
 import { loadFixture } from './helpers/fixtures.ts';
+import { worldEvaluationParams, worldPriors } from '../shared/worlds.ts';
 import { SIDE, TOP, gene, genome, quadruped } from './helpers/genomes.ts';
 
 let e: Engine;
@@ -171,6 +172,35 @@ describe('mustEndOnFeet: the torso or head on the ground at the end scores 0', (
 
   it('leaves a creature that ends with only limbs on the ground exactly as it was', () => {
     bothWays({ mustEndOnFeet: true }, 78, /(TORSO|HEAD) \(box \d+\)[^]*on the ground/);
+  });
+});
+
+describe('endsOffFeet: the evaluation ends when any box but the start-feet touches the ground', () => {
+  it('ends there with exactly the result of an evaluation scheduled to stop at that step, and a note naming the box', () => {
+    const dt = 0.004;
+    const at = (seconds: number, endsOffFeet?: boolean) =>
+      worldEvaluationParams('authors', { sim: { dt }, generation: 2, fitness: { footing: 'alternate', mustEndUpright: true, mustEndOnFeet: true, endsOffFeet, baseSeconds: seconds, perGenerationSeconds: 0 } });
+    let ended = 0;
+    let ran = 0;
+    for (let i = 0; i < 16; i++) {
+      const g = randomGenome(Rng.from(1717, i), e.kernel, worldPriors('authors')).genome;
+      const full = evaluate(e, g, at(3));
+      const r = evaluate(e, g, at(3, true));
+      if (r.steps === full.steps) {
+        ran++;
+        expect(r).toEqual(full); // never off its feet: the rule changes nothing
+        continue;
+      }
+      ended++;
+      expect(r.steps).toBeLessThan(full.steps);
+      const cut = evaluate(e, g, at(r.steps * dt));
+      expect(cut.steps).toBe(r.steps);
+      expect(r.notes[0]).toMatch(new RegExp(`^it left its feet at ${(r.steps * dt).toFixed(3)} s: its (LIMB|TORSO|HEAD) \\(box \\d+\\) touched the ground`));
+      expect(r.schedule.seconds).toBe(3); // scheduled for 3 s, ended early
+      expect({ ...r, notes: r.notes.slice(1), schedule: cut.schedule }).toEqual(cut);
+    }
+    expect(ended).toBeGreaterThan(8);
+    expect(ended + ran).toBe(16);
   });
 });
 

@@ -107,14 +107,20 @@ describe('several creatures per world', () => {
   ])("12 creatures of the authors' world at %s, 6 per world: the same bits as alone", (_, dt) => {
     const jobs: Job[] = Array.from({ length: 12 }, (_, i) => ({
       genome: randomGenome(Rng.from(1414, i), e.kernel, worldPriors('authors')).genome,
-      params: worldEvaluationParams('authors', { sim: dt ? { dt } : {}, generation: i % 3, fitness: { baseSeconds: 0.6, perGenerationSeconds: 0.2 } }),
+      // a third of them end the moment a box but their feet touches the ground (paper-b-feet-only)
+      params: worldEvaluationParams('authors', {
+        sim: dt ? { dt } : {},
+        generation: i % 3,
+        fitness: { baseSeconds: 0.6, perGenerationSeconds: 0.2, ...(i % 3 === 1 ? { footing: 'alternate', endsOffFeet: true } : {}) },
+      }),
       options: i % 4 === 3 ? { earlyStopBelowSeconds: 0.2, earlyStopMinScore: Infinity } : undefined,
     }));
     const { alone, differing, shared, refills } = compare(jobs, 6);
     expect(differing).toEqual([]);
     expect(refills).toBeGreaterThanOrEqual(6);
     // most ran their whole schedule
-    expect(count(alone, (r) => r.steps === Math.round(r.schedule.seconds / jobs[0].params.sim.dt))).toBeGreaterThan(6);
+    expect(count(alone, (r) => r.steps === Math.round(r.schedule.seconds / jobs[0].params.sim.dt))).toBeGreaterThan(4);
+    expect(count(alone, (r) => /left its feet/.test(r.notes.join(' ')))).toBeGreaterThan(1);
     expect(Math.max(...shared)).toBe(6);
   });
 
