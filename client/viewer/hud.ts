@@ -42,12 +42,12 @@ export class Hud {
   update(replay: Replay, result: EvaluationResult, speed: Speed, mode: string): void {
     this.el.time.textContent = `t ${replay.seconds.toFixed(2)} / ${replay.totalSeconds.toFixed(2)} s`;
     this.el.speed.textContent = formatSpeed(speed);
-    const phase = replay.finished ? 'finished' : replay.step < replay.settleSteps ? 'settling (not scored yet)' : 'scoring';
+    const phase = replay.finished ? (replay.step < replay.totalSteps ? 'ended early' : 'finished') : replay.step < replay.settleSteps ? 'settling (not scored yet)' : 'scoring';
     this.el.phase.textContent = `step ${replay.step} / ${replay.totalSteps} · ${phase}${mode ? ` · ${mode}` : ''}`;
     this.el.area.textContent = fmt(result.area);
     this.el.damage.textContent = fmt(result.damage);
     this.el.fitness.textContent = fmt(result.fitness);
-    // Simulation.result() reports 0 for a flagged evaluation; say why.
-    this.el.flags.textContent = result.flags.length ? `flagged: ${result.flags.join(', ')} — ${result.notes.join('; ')}` : '';
+    // Simulation.result() reports 0 for a flagged evaluation; say why. Unflagged notes say why it ended early (endsOffFeet).
+    this.el.flags.textContent = result.flags.length ? `flagged: ${result.flags.join(', ')} — ${result.notes.join('; ')}` : result.notes.join('; ');
   }
 }
