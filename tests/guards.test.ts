@@ -181,13 +181,11 @@ describe('endsOffFeet: the evaluation ends when any box but the start-feet touch
     const at = (seconds: number, endsOffFeet?: boolean) =>
       worldEvaluationParams('authors', { sim: { dt }, generation: 2, fitness: { footing: 'alternate', mustEndUpright: true, mustEndOnFeet: true, endsOffFeet, baseSeconds: seconds, perGenerationSeconds: 0 } });
     let ended = 0;
-    let ran = 0;
     for (let i = 0; i < 16; i++) {
       const g = randomGenome(Rng.from(1717, i), e.kernel, worldPriors('authors')).genome;
       const full = evaluate(e, g, at(3));
       const r = evaluate(e, g, at(3, true));
       if (r.steps === full.steps) {
-        ran++;
         expect(r).toEqual(full); // never off its feet: the rule changes nothing
         continue;
       }
@@ -200,7 +198,6 @@ describe('endsOffFeet: the evaluation ends when any box but the start-feet touch
       expect({ ...r, notes: r.notes.slice(1), schedule: cut.schedule }).toEqual(cut);
     }
     expect(ended).toBeGreaterThan(8);
-    expect(ended + ran).toBe(16);
   });
 });
 

@@ -104,22 +104,24 @@ describe('several creatures per world', () => {
   it.each([
     ['its own dt', undefined],
     ["the authors' code's 1 ms", AUTHORS_DT],
-  ])("12 creatures of the authors' world at %s, 6 per world: the same bits as alone", (_, dt) => {
+  ])("12 creatures of the authors' world at %s, and 6 that end off their feet, 6 per world: the same bits as alone", (_, dt) => {
     const jobs: Job[] = Array.from({ length: 12 }, (_, i) => ({
       genome: randomGenome(Rng.from(1414, i), e.kernel, worldPriors('authors')).genome,
-      // a third of them end the moment a box but their feet touches the ground (paper-b-feet-only)
-      params: worldEvaluationParams('authors', {
-        sim: dt ? { dt } : {},
-        generation: i % 3,
-        fitness: { baseSeconds: 0.6, perGenerationSeconds: 0.2, ...(i % 3 === 1 ? { footing: 'alternate', endsOffFeet: true } : {}) },
-      }),
+      params: worldEvaluationParams('authors', { sim: dt ? { dt } : {}, generation: i % 3, fitness: { baseSeconds: 0.6, perGenerationSeconds: 0.2 } }),
       options: i % 4 === 3 ? { earlyStopBelowSeconds: 0.2, earlyStopMinScore: Infinity } : undefined,
     }));
+    // and 6 more that end the moment a box but their feet touches the ground (paper-b-feet-only)
+    for (let i = 12; i < 18; i++) {
+      jobs.push({
+        genome: randomGenome(Rng.from(1414, i), e.kernel, worldPriors('authors')).genome,
+        params: worldEvaluationParams('authors', { sim: dt ? { dt } : {}, generation: i % 3, fitness: { baseSeconds: 0.6, perGenerationSeconds: 0.2, footing: 'alternate', endsOffFeet: true } }),
+      });
+    }
     const { alone, differing, shared, refills } = compare(jobs, 6);
     expect(differing).toEqual([]);
     expect(refills).toBeGreaterThanOrEqual(6);
     // most ran their whole schedule
-    expect(count(alone, (r) => r.steps === Math.round(r.schedule.seconds / jobs[0].params.sim.dt))).toBeGreaterThan(4);
+    expect(count(alone, (r) => r.steps === Math.round(r.schedule.seconds / jobs[0].params.sim.dt))).toBeGreaterThan(6);
     expect(count(alone, (r) => /left its feet/.test(r.notes.join(' ')))).toBeGreaterThan(1);
     expect(Math.max(...shared)).toBe(6);
   });
