@@ -27,7 +27,7 @@ export const evolutionParamsSchema = schemaOf(EVOLUTION_PARAMS).superRefine((p, 
   const w = Object.values(p.operators).reduce((a, b) => a + b, 0);
   if (!(w > 0)) ctx.addIssue({ code: 'custom', path: ['operators'], message: 'at least one operator needs a positive weight' });
   const issue = fitnessParamsIssue(p.fitness);
-  if (issue) ctx.addIssue({ code: 'custom', path: ['fitness', 'endsOffFeet'], message: issue });
+  if (issue) ctx.addIssue({ code: 'custom', path: ['fitness', issue.field], message: issue.message });
 });
 export type EvolutionParams = z.infer<typeof evolutionParamsSchema>;
 
@@ -38,7 +38,7 @@ export const DEFAULT_EVOLUTION: EvolutionParams = Object.freeze({
   fitness: { ...DEFAULT_FITNESS_PARAMS },
 }) as EvolutionParams;
 
-export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'paper-b-one-foot', 'paper-b-alternate', 'paper-b-feet-only', 'quick'] as const;
+export const PRESET_NAMES = ['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'paper-b-one-foot', 'paper-b-alternate', 'paper-b-feet-only', 'paper-b-feet-time', 'quick'] as const;
 export type PresetName = (typeof PRESET_NAMES)[number];
 
 /** paper-b's population, elite and generations, which every preset built on it keeps. */
@@ -198,6 +198,16 @@ export const PRESETS: Record<
       ...PAPER_B_SIZE,
       minScore: 1e-6,
       fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'alternate', mustEndUpright: true, headOnTop: true, capHeight: true, mustEndOnFeet: true, endsOffFeet: true },
+    },
+    printedMinScore: 1e-6,
+  },
+  // Built after change 18 (docs/RESULTS.md): both seeds' bests keep to their feet, then fall forward within a body length.
+  'paper-b-feet-time': {
+    description: 'paper-b-feet-only where a creature that leaves its feet keeps only the share of its scheduled time that came before (our extension, for --world authors)',
+    overrides: {
+      ...PAPER_B_SIZE,
+      minScore: 1e-6,
+      fitness: { ...DEFAULT_FITNESS_PARAMS, footing: 'alternate', mustEndUpright: true, headOnTop: true, capHeight: true, mustEndOnFeet: true, endsOffFeet: true, timeOnFeet: true },
     },
     printedMinScore: 1e-6,
   },

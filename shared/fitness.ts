@@ -135,6 +135,8 @@ export class FitnessAccumulator {
     private readonly schedule: GenerationSchedule,
     private readonly params: FitnessParams,
     private readonly dt: number,
+    /** The scheduled scored steps (after the settle): what timeOnFeet weighs the steps before leaving the feet against. */
+    private readonly scheduledSteps?: number,
   ) {
     this.damageByLimb = limbs.map(() => 0);
     this.touchedEver = limbs.map(() => false);
@@ -144,7 +146,8 @@ export class FitnessAccumulator {
     this.oneFootAlone = params.footing === 'one-foot' || params.footing === 'alternate';
     this.namesFeet = FEET_FOOTINGS.includes(params.footing ?? '');
     const issue = fitnessParamsIssue(params);
-    if (issue) throw new Error(`fitness.${issue}`);
+    if (issue) throw new Error(`fitness.${issue.message}`);
+    if (params.timeOnFeet && !(scheduledSteps !== undefined && scheduledSteps > 0)) throw new Error('fitness.timeOnFeet needs the scheduled scored steps');
   }
 
   /** endsOffFeet: the first box but the start-feet to touch the ground (the lowest index on that step), which ends the evaluation; else -1. */
@@ -329,7 +332,9 @@ export class FitnessAccumulator {
         ? 2 * Math.min(areaOf(a[0], a[1], a[2], a[3]), areaOf(b[0], b[1], b[2], b[3]))
         : areaOf(this.sx, this.sz, this.cx, this.cz);
     const { damage, exempt } = this.totalDamage();
-    const fitness = area / (1 + this.schedule.mu * damage);
+    // timeOnFeet: a fall keeps the share of the schedule that came before it
+    const onFeet = this.params.timeOnFeet && this.offFeetBox >= 0 ? Math.min(1, this.steps / (this.scheduledSteps as number)) : 1;
+    const fitness = (area / (1 + this.schedule.mu * damage)) * onFeet;
     const seconds = this.steps * this.dt;
     const distance = Math.sqrt(ex * ex + ez * ez);
     return {

@@ -23,11 +23,18 @@ export const DEFAULT_FITNESS_PARAMS: FitnessParams = Object.freeze(defaultsOf(FI
 export const FEET_FOOTINGS: readonly string[] = ['start-feet', 'one-foot', 'alternate'];
 
 /** What is wrong across the fitness parameters, if anything: the one rule one field's bounds cannot say. */
-export function fitnessParamsIssue(f: Pick<FitnessParams, 'footing' | 'endsOffFeet'>): string | undefined {
+export function fitnessParamsIssue(f: Pick<FitnessParams, 'footing' | 'endsOffFeet' | 'timeOnFeet'>): FitnessParamsIssue | undefined {
   if (f.endsOffFeet && !FEET_FOOTINGS.includes(f.footing ?? '')) {
-    return `endsOffFeet needs footing ${FEET_FOOTINGS.map((x) => `'${x}'`).join(', ')} (the start-feet it keeps to), not ${f.footing === undefined ? 'none' : `'${f.footing}'`}`;
+    return { field: 'endsOffFeet', message: `endsOffFeet needs footing ${FEET_FOOTINGS.map((x) => `'${x}'`).join(', ')} (the start-feet it keeps to), not ${f.footing === undefined ? 'none' : `'${f.footing}'`}` };
   }
+  if (f.timeOnFeet && !f.endsOffFeet) return { field: 'timeOnFeet', message: 'timeOnFeet needs endsOffFeet (the moment it leaves its feet is what it weighs)' };
   return undefined;
+}
+
+/** One rule across the fitness parameters that is broken: the field it is reported on, and why. */
+export interface FitnessParamsIssue {
+  readonly field: 'endsOffFeet' | 'timeOnFeet';
+  readonly message: string;
 }
 
 /** What one evaluation needs besides the genome. */
@@ -40,7 +47,7 @@ export const evaluationParamsSchema = z
   .strict()
   .superRefine((p, ctx) => {
     const issue = fitnessParamsIssue(p.fitness);
-    if (issue) ctx.addIssue({ code: 'custom', path: ['fitness', 'endsOffFeet'], message: issue });
+    if (issue) ctx.addIssue({ code: 'custom', path: ['fitness', issue.field], message: issue.message });
   });
 export type EvaluationParams = Readonly<{ sim: SimParams; fitness: FitnessParams; generation: number }>;
 

@@ -189,6 +189,8 @@ export const FITNESS_PARAMS = group({
   mustEndOnFeet: bool({ optional: true, source: 'choice', label: 'ends on its feet', help: 'a creature whose TORSO or HEAD box touches the ground at the end scores 0, flagged fell (what mustEndUpright misses: a torso resting on the ground with the head still above the threshold)' }),
   // off in the paper presets; issue 13 item 7, change 17
   endsOffFeet: bool({ optional: true, source: 'choice', label: 'ends off its feet', help: "the evaluation ends at the first step on which any box but the two start-feet touches the ground (needs footing 'start-feet', 'one-foot' or 'alternate'): the score is what it was then, and the end rules judge that moment" }),
+  // off in the paper presets; issue 13 item 7, change 19
+  timeOnFeet: bool({ optional: true, source: 'choice', label: 'weighs its time on feet', help: 'a creature that leaves its feet (endsOffFeet, which it needs) scores its score times the share of its scheduled scored steps that came before: a fall at half time keeps half; one that keeps its feet to the end keeps all' }),
 });
 
 export const EVOLUTION_PARAMS = group({

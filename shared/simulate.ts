@@ -179,7 +179,7 @@ export class Simulation {
     this.frameView = { touching: this.touching, linvel: this.linvel, angvel: this.angvel, rotation: this.rotation, head: this.head, state: this.state, bottom: this.bottom };
     this.penetrationEvery = Math.max(1, Math.round(PENETRATION_CHECK_SECONDS / sim.dt));
     this.q0rel = this.body.limbs.map((l) => (l.parent < 0 ? QUAT_IDENTITY : qmul(qconj(this.body.limbs[l.parent].rotation), l.rotation)));
-    this.fitness = new FitnessAccumulator(this.masses, this.schedule, params.fitness, sim.dt);
+    this.fitness = new FitnessAccumulator(this.masses, this.schedule, params.fitness, sim.dt, this.totalSteps - this.settleSteps);
 
     // The controller first: a brain the kernel rejects must leave nothing behind in a shared world.
     this.controller = engine.kernel.controller(buildBrain(this.body), {
@@ -422,6 +422,11 @@ export class Simulation {
       if (offFeet >= 0) {
         const at = (this.stepIndex * this.params.sim.dt).toFixed(3);
         this.notes.push(`it left its feet at ${at} s: its ${this.body.limbs[offFeet].type} (box ${offFeet}) touched the ground, which ends the evaluation (endsOffFeet)`);
+        if (this.params.fitness.timeOnFeet) {
+          const before = this.stepIndex - this.settleSteps;
+          const scheduled = this.totalSteps - this.settleSteps;
+          this.notes.push(`it keeps ${((100 * before) / scheduled).toFixed(1)}% of its score: ${before} of its ${scheduled} scheduled scored steps came before (timeOnFeet)`);
+        }
       }
       if (!this.earlyStopped && this.stepIndex > this.settleSteps) this.checkEnd();
       this.done = true;

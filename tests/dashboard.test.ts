@@ -51,7 +51,7 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
     await page.goto(`${server.url}/`);
     const form = page.getByTestId('new-run-form');
     await form.waitFor();
-    expect(await page.getByTestId('preset-select').locator('option').allTextContents()).toEqual(['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'paper-b-one-foot', 'paper-b-alternate', 'paper-b-feet-only', 'quick']);
+    expect(await page.getByTestId('preset-select').locator('option').allTextContents()).toEqual(['paper-a', 'paper-b', 'paper-plain', 'upright', 'paper-b-feet', 'paper-b-two-feet', 'paper-b-feet-upright', 'paper-b-head-on-top', 'paper-b-capped', 'paper-b-capped-two-feet', 'paper-b-ends-on-feet', 'paper-b-two-feet-start', 'paper-b-one-foot', 'paper-b-alternate', 'paper-b-feet-only', 'paper-b-feet-time', 'quick']);
     // the parameter panel shows the preset's values, and follows a change of preset
     await page.getByTestId('preset-select').selectOption('paper-b');
     expect(await page.getByTestId('param-population').inputValue()).toBe('1000');

@@ -322,6 +322,31 @@ describe("the authors' code's scoring rules (MODEL.md §1b)", () => {
     expect(() => new FitnessAccumulator(feetLimbs, SCHED, params({ endsOffFeet: true, footing: 'limbs' }), 0.1)).toThrow(/^fitness\.endsOffFeet needs footing/);
   });
 
+  it('timeOnFeet: a creature that leaves its feet keeps the share of its scheduled scored steps that came before, one that keeps them keeps all', () => {
+    // head 0.2 m forward a step at z0 = 1, on foot 2 and foot 4 alone in turn, 10 scored steps scheduled
+    const F2 = [0, 0, 1, 0, 0, 0], F4 = [0, 0, 0, 0, 1, 0], OFF = [0, 0, 0, 1, 0, 0];
+    const walk = (contacts: number[][], over: Partial<FitnessParams>) => {
+      const acc = new FitnessAccumulator(feetLimbs, SCHED, params({ footing: 'alternate', endsOffFeet: true, ...over }), 0.1, 10);
+      acc.prime({ ...frame(6, { head: [0, 1, 0] }), bottom: FEET_BOTTOM });
+      contacts.forEach((touching, i) => acc.step(frame(6, { head: [0.2 * (i + 1), 1, 0], touching })));
+      return acc.result();
+    };
+    // four steps on the feet, then limb 3 down on the fifth: 5 of 10 scheduled steps ran
+    const fell = [F2, F4, F2, F4, OFF];
+    const plain = walk(fell, {});
+    // per foot: S = 2 × 0.2 = 0.4, P_n − P_0 = 1.0 → 0.4 each; area 2 · 0.4 = 0.8, no damage
+    expect(plain.fitness).toBeCloseTo(0.8, 12);
+    expect(walk(fell, { timeOnFeet: true }).fitness).toBeCloseTo(0.8 * 5 / 10, 12);
+    expect(walk(fell, { timeOnFeet: true }).area).toBe(plain.area);
+    // the whole schedule on its feet: nothing taken
+    const kept = [F2, F4, F2, F4, F2, F4, F2, F4, F2, F4];
+    expect(walk(kept, { timeOnFeet: true }).fitness).toBe(walk(kept, {}).fitness);
+    expect(walk(kept, {}).fitness).toBeGreaterThan(0);
+    expect(() => evaluationParams({ fitness: { timeOnFeet: true, footing: 'alternate' } })).toThrow(/timeOnFeet needs endsOffFeet/);
+    expect(evaluationParams({ fitness: { timeOnFeet: true, endsOffFeet: true, footing: 'alternate' } }).fitness.timeOnFeet).toBe(true);
+    expect(() => new FitnessAccumulator(feetLimbs, SCHED, params({ footing: 'alternate', endsOffFeet: true, timeOnFeet: true }), 0.1)).toThrow(/needs the scheduled scored steps/);
+  });
+
   it('headOnTop drops the steps in which another box is above the head', () => {
     const limbs: LimbMass[] = [headOnly[0], { type: 'LIMB', mass: 1, inertia: [1, 1, 1] }];
     // four steps of 0.25 m along x at z0 = 1; the limb's centre at 0.5, 1.5 (above), 1 (level: the head counts), 0.2

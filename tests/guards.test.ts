@@ -199,6 +199,36 @@ describe('endsOffFeet: the evaluation ends when any box but the start-feet touch
     }
     expect(ended).toBeGreaterThan(8);
   });
+
+  it('timeOnFeet: one that leaves its feet scores its score times the share of its scheduled scored steps before; one that keeps them, its score', () => {
+    const dt = 0.004;
+    const with_ = (timeOnFeet?: boolean) =>
+      worldEvaluationParams('authors', { sim: { dt }, generation: 2, fitness: { footing: 'start-feet', endsOffFeet: true, timeOnFeet, baseSeconds: 3, perGenerationSeconds: 0 } });
+    const settle = Math.round(with_().sim.settleSeconds / dt);
+    const scheduled = Math.round(3 / dt) - settle;
+    let weighed = 0;
+    let kept = 0;
+    for (let i = 0; i < 24; i++) {
+      const g = randomGenome(Rng.from(1919, i), e.kernel, worldPriors('authors')).genome;
+      const plain = evaluate(e, g, with_());
+      const r = evaluate(e, g, with_(true));
+      expect({ ...r, fitness: plain.fitness, notes: plain.notes }).toEqual(plain); // only the score and its note move
+      expect(r.notes.slice(0, plain.notes.length)).toEqual(plain.notes);
+      if (plain.steps === Math.round(3 / dt)) {
+        expect(r.fitness).toBe(plain.fitness);
+        if (plain.fitness > 0) kept++;
+        continue;
+      }
+      expect(r.fitness).toBe(plain.fitness * ((plain.steps - settle) / scheduled));
+      expect(r.notes[1]).toBe(`it keeps ${(100 * (plain.steps - settle) / scheduled).toFixed(1)}% of its score: ${plain.steps - settle} of its ${scheduled} scheduled scored steps came before (timeOnFeet)`);
+      if (plain.fitness > 0) {
+        weighed++;
+        expect(r.fitness).toBeLessThan(plain.fitness);
+      }
+    }
+    expect(weighed).toBeGreaterThan(3);
+    expect(kept).toBeGreaterThan(0);
+  });
 });
 
 describe("falling against walking under the paper's own fitness", () => {

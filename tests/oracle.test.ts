@@ -150,7 +150,7 @@ describe.skipIf(unavailable !== null)('the ODE oracle', () => {
     await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, headOnTop: true } }, { kernel })).rejects.toThrow(/fitness\.headOnTop/);
     await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, capHeight: true } }, { kernel })).rejects.toThrow(/fitness\.capHeight/);
     // the list comes from the parameter table: our extensions, and nothing of the paper's or the authors' code
-    expect([...FITNESS_EXTENSIONS].sort()).toEqual(['capHeight', 'endsOffFeet', 'footing', 'headOnTop', 'mustEndOnFeet', 'mustEndUpright']);
+    expect([...FITNESS_EXTENSIONS].sort()).toEqual(['capHeight', 'endsOffFeet', 'footing', 'headOnTop', 'mustEndOnFeet', 'mustEndUpright', 'timeOnFeet']);
     await expect(oracleEvaluate([genome], { ...p, fitness: { ...p.fitness, footing: 'two-limbs' } }, { kernel })).rejects.toThrow(/fitness\.footing/);
   });
 
