@@ -24,11 +24,13 @@ export interface ScoreStats {
   max: number;
   /** Share of creatures scoring at least each threshold, keyed by the threshold as printed. */
   shareAtLeast: Record<string, number>;
-  /** Creatures ended by a guard (they score 0 and count in the mean as 0). */
+  /** Creatures flagged, by a guard or an end rule (they score 0 and count in the mean as 0). */
   flagged: number;
+  /** The flagged creatures by flag ('fell' is an end rule, the rest are guards against blow-ups); one creature counts once per kind. */
+  flaggedBy: Record<string, number>;
 }
 
-export function scoreStats(scores: readonly number[], flagged: number, thresholds: readonly number[] = STATS_THRESHOLDS): ScoreStats {
+export function scoreStats(scores: readonly number[], flagged: number, thresholds: readonly number[] = STATS_THRESHOLDS, flaggedBy: Record<string, number> = {}): ScoreStats {
   const n = scores.length;
   const mean = n ? scores.reduce((a, b) => a + b, 0) / n : 0;
   const sd = n ? Math.sqrt(scores.reduce((a, b) => a + (b - mean) * (b - mean), 0) / n) : 0;
@@ -36,7 +38,7 @@ export function scoreStats(scores: readonly number[], flagged: number, threshold
   const median = n ? (n % 2 ? sorted[(n - 1) / 2] : (sorted[n / 2 - 1] + sorted[n / 2]) / 2) : 0;
   const shareAtLeast: Record<string, number> = {};
   for (const t of thresholds) shareAtLeast[String(t)] = n ? scores.filter((s) => s >= t).length / n : 0;
-  return { count: n, mean, sd, median, max: n ? sorted[n - 1] : 0, shareAtLeast, flagged };
+  return { count: n, mean, sd, median, max: n ? sorted[n - 1] : 0, shareAtLeast, flagged, flaggedBy };
 }
 
 /** The first `count` generation-0 candidates of a run with these parameters and seed. */
@@ -58,9 +60,13 @@ export async function evaluateAllOrdered(evaluator: Evaluator, genomes: readonly
 }
 
 export function statsOf(results: readonly { fitness: number; flags: readonly string[] }[]): ScoreStats {
+  const flaggedBy: Record<string, number> = {};
+  for (const r of results) for (const f of new Set(r.flags)) flaggedBy[f] = (flaggedBy[f] ?? 0) + 1;
   return scoreStats(
     results.map((r) => r.fitness),
     results.filter((r) => r.flags.length > 0).length,
+    STATS_THRESHOLDS,
+    Object.fromEntries(Object.entries(flaggedBy).sort(([a], [b]) => (a < b ? -1 : 1))),
   );
 }
 

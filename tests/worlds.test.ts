@@ -13,7 +13,7 @@ import { breed, presetParams, priorsFor } from '../shared/evolution.ts';
 import { sideLimit } from '../shared/operators.ts';
 import { Sampler } from '../shared/selection.ts';
 import { evaluationParams } from '../shared/params.ts';
-import { scoreStats } from '../server/stats.ts';
+import { scoreStats, statsOf } from '../server/stats.ts';
 import type { Engine } from '../shared/engine.ts';
 import { engine } from './helpers/engine.ts';
 import { gene, genome } from './helpers/genomes.ts';
@@ -135,6 +135,19 @@ describe('stats', () => {
     expect(s.shareAtLeast).toEqual({ '0.5': 0.75, '10': 0.25 });
     expect(s.flagged).toBe(1);
   });
+
+  it('counts the flagged creatures by flag, each once per kind, so falls are told from blow-ups', () => {
+    const s = statsOf([
+      { fitness: 0, flags: ['fell'] },
+      { fitness: 0, flags: ['non-finite', 'runaway'] },
+      { fitness: 2, flags: [] },
+      { fitness: 0, flags: ['fell', 'fell'] },
+    ]);
+    expect(s.flagged).toBe(3);
+    expect(s.flaggedBy).toEqual({ fell: 2, 'non-finite': 1, runaway: 1 });
+    expect(s.mean).toBe(0.5);
+    expect(statsOf([{ fitness: 1, flags: [] }]).flaggedBy).toEqual({});
+  });
 });
 
 describe('upright stats', () => {
@@ -145,6 +158,11 @@ describe('upright stats', () => {
     expect(out).toMatchObject({ preset: 'quick', world: 'metric', engine: 'rapier', seed: 3, generation: 0, count: 6 });
     for (const k of ['mean', 'sd', 'median', 'max', 'flagged']) expect(Number.isFinite(out[k])).toBe(true);
     expect(Object.keys(out.shareAtLeast).sort()).toEqual(['0.5', '10']);
+    // under an end rule most random creatures fall, and the figures say so apart from any blow-up
+    const feet = JSON.parse(execFileSync(bin, ['stats', '--preset', 'paper-b-feet-only', '--world', 'authors', '--set', 'sim.dt=0.004', '--random', '12', '--seed', '3', '--workers', '1', '--json'], { encoding: 'utf8' }));
+    expect(feet.flagged).toBeGreaterThan(5);
+    expect(feet.flaggedBy.fell).toBeGreaterThan(5);
+    expect(feet.flaggedBy.fell).toBeLessThanOrEqual(feet.flagged);
     const bad = (args: string[]) => spawnSync(bin, ['stats', ...args], { encoding: 'utf8' });
     for (const [args, message] of [
       [['--preset', 'quick'], /--random is required/],

@@ -10,7 +10,7 @@ export default command({
   name: 'stats',
   help: [
     "score N random creatures (a run's first N generation-0 tries) by P's fitness at",
-    'generation G: count, mean, sd, median, max, share ≥ 0.5 and ≥ 10, flagged',
+    'generation G: count, mean, sd, median, max, share ≥ 0.5 and ≥ 10, flagged (by flag)',
   ],
   options: {
     preset: { type: 'string', value: 'P', required: true, help: 'the preset whose fitness scores them (listed below)' },
@@ -54,9 +54,10 @@ export default command({
     if (values.json) process.stdout.write(JSON.stringify(out) + '\n');
     else {
       const pct = (x: number) => `${(100 * x).toFixed(2)}%`;
+      const kinds = Object.entries(stats.flaggedBy).map(([k, n]) => `${k} ${n}`);
       process.stdout.write(
         `${count} random creatures, ${preset} at generation ${generation}, ${world} world (${engine}): mean ${stats.mean.toPrecision(4)}, sd ${stats.sd.toPrecision(4)}, ` +
-          `median ${stats.median.toPrecision(4)}, max ${stats.max.toPrecision(4)}, ≥ 0.5: ${pct(stats.shareAtLeast['0.5'])}, ≥ 10: ${pct(stats.shareAtLeast['10'])}, flagged ${stats.flagged}\n`,
+          `median ${stats.median.toPrecision(4)}, max ${stats.max.toPrecision(4)}, ≥ 0.5: ${pct(stats.shareAtLeast['0.5'])}, ≥ 10: ${pct(stats.shareAtLeast['10'])}, flagged ${stats.flagged}${kinds.length ? ` (${kinds.join(', ')})` : ''}\n`,
       );
     }
   },
