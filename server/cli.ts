@@ -48,7 +48,7 @@ export function usage(): string {
   for (const c of COMMANDS) {
     for (const f of formsOf(c)) lines.push(...entry(synopsis(c, f), f === 1 ? (c.formHelp ?? []) : c.help));
   }
-  lines.push(...entry(['help', '[COMMAND]'], ["this text, or a command's options one by one"]));
+  lines.push(...entry(['help', '[COMMAND]'], ["this text, or a command's options one by one (also: upright COMMAND --help)"]));
   lines.push('', `presets: ${PRESET_NAMES.map((p) => `${p} (${PRESETS[p].description})`).join('\n         ')}`, `default database: ${DEFAULT_DB}`);
   return lines.join('\n');
 }
@@ -76,6 +76,11 @@ async function main(argv: string[]): Promise<void> {
     return;
   }
   const c = find(cmd);
+  // `upright evolve --help` as `upright help evolve` (no command declares a --help of its own)
+  if (rest.some((a) => a === '--help' || a === '-h') && !('help' in c.options)) {
+    process.stdout.write(commandUsage(c) + '\n');
+    return;
+  }
   // parseArgs is given only what it reads of each option; the rest is for the usage
   const options = Object.fromEntries(Object.entries(c.options).map(([k, o]) => [k, { type: o.type, multiple: o.multiple ?? false }]));
   const { values, positionals } = parseArgs({ args: rest, options, allowPositionals: true, strict: true });
@@ -95,7 +100,10 @@ process.stderr.on('error', (e: NodeJS.ErrnoException) => {
 });
 
 main(process.argv.slice(2)).catch((e: unknown) => {
-  const known = e instanceof UsageError || e instanceof GenomeError || (e as { code?: string })?.code?.startsWith?.('ERR_PARSE_ARGS');
-  process.stderr.write(`upright: ${known ? (e as Error).message : (e as Error)?.stack ?? String(e)}\n`);
+  const parse = (e as { code?: string })?.code?.startsWith?.('ERR_PARSE_ARGS') === true;
+  const known = e instanceof UsageError || e instanceof GenomeError || parse;
+  // parseArgs' own message says what is wrong; say where the right options are listed
+  const hint = parse && process.argv[2] ? ` (upright ${process.argv[2]} --help lists its options)` : '';
+  process.stderr.write(`upright: ${known ? (e as Error).message + hint : (e as Error)?.stack ?? String(e)}\n`);
   process.exit(known ? 2 : 1);
 });

@@ -47,6 +47,22 @@ describe('upright random', () => {
   });
 });
 
+describe('upright COMMAND --help', () => {
+  it("prints the command's options as `help COMMAND` does, exit 0; an unknown option says where they are listed", () => {
+    for (const cmd of ['evolve', 'stats', 'worker']) {
+      const byHelp = run(['help', cmd]);
+      expect(byHelp.code).toBe(0);
+      expect(byHelp.out).toMatch(new RegExp(`^usage: upright ${cmd} `));
+      for (const flag of ['--help', '-h']) expect(run([cmd, flag])).toEqual(byHelp);
+    }
+    // it wins over anything else on the line: nothing runs
+    expect(run(['random', '--seed', 'x', '--help']).out).toBe(run(['help', 'random']).out);
+    const bogus = run(['random', '--seed', '1', '--bogus']);
+    expect(bogus.code).toBe(2);
+    expect(bogus.err).toMatch(/Unknown option '--bogus'.*\(upright random --help lists its options\)\n$/s);
+  });
+});
+
 describe('upright evaluate', () => {
   it('scores one genome from stdin and an array from a file', () => {
     const one = run(['evaluate', '-', '--generation', '0'], JSON.stringify(quadruped()));
