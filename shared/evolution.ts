@@ -201,7 +201,7 @@ export const PRESETS: Record<
     },
     printedMinScore: 1e-6,
   },
-  // Built after change 18 (docs/RESULTS.md): both seeds' bests keep to their feet, then fall forward within a body length.
+  // Built for change 19 (docs/RESULTS.md): change 17's and 18's bests keep to their feet, then leave them within a body length at no cost.
   'paper-b-feet-time': {
     description: 'paper-b-feet-only where a creature that leaves its feet keeps only the share of its scheduled time that came before (our extension, for --world authors)',
     overrides: {
