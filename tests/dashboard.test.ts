@@ -260,6 +260,49 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
     await page.close();
   });
 
+  it('a reload sent before a pause, answered after it, does not show the run running again', async () => {
+    const created = await call(server.url, 'POST', '/api/runs', { json: { preset: 'quick', population: 20, generations: 50, seed: 5 } });
+    const id = created.body.id as number;
+    const page = await browser.newPage();
+    const errors = collectPageErrors(page);
+    await page.goto(`${server.url}/?run=${id}`);
+    await page.locator('[data-testid="run-view"][data-status="running"]').waitFor();
+    // hold the answer of the next GET /api/runs/ID (a generation's end sends one) until the pause is shown
+    let release!: () => void;
+    const released = new Promise<void>((r) => (release = r));
+    let held: Promise<void> | undefined;
+    let heldSeen!: () => void;
+    const heldNow = new Promise<void>((r) => (heldSeen = r));
+    await page.route(`**/api/runs/${id}`, async (route) => {
+      if (route.request().method() !== 'GET' || held) return route.continue();
+      const stale = await route.fetch();
+      expect((await stale.json()).status).toBe('running');
+      held = released.then(() => route.fulfill({ response: stale }));
+      heldSeen();
+    });
+    await heldNow;
+    // every status the view shows from here on, however briefly
+    await page.evaluate(() => {
+      const view = document.querySelector('[data-testid="run-view"]')!;
+      const seen: string[] = [];
+      (window as unknown as { seen: string[] }).seen = seen;
+      new MutationObserver(() => seen.push(view.getAttribute('data-status') ?? '')).observe(view, { attributes: true, attributeFilter: ['data-status'] });
+    });
+    await page.getByTestId('run-pause').click();
+    await page.locator('[data-testid="run-view"][data-status="paused"]').waitFor();
+    release();
+    await held;
+    await page.waitForTimeout(1000);
+    const seen = await page.evaluate(() => (window as unknown as { seen: string[] }).seen);
+    expect(seen.slice(seen.indexOf('paused'))).toEqual(seen.slice(seen.indexOf('paused')).map(() => 'paused'));
+    expect(await page.getByTestId('run-view').getAttribute('data-status')).toBe('paused');
+    expect(await page.getByTestId('run-extend-form').isVisible()).toBe(true);
+    expect(await page.getByTestId('run-resume').isDisabled()).toBe(false);
+    expect(unexpected(errors)).toEqual([]);
+    await page.close();
+    await call(server.url, 'POST', `/api/runs/${id}/stop`);
+  });
+
   it('shows generation-0 screening as tried and accepted, live', async () => {
     // a screening threshold few random creatures pass, so screening lasts while the page watches; stopped in the end
     const created = await call(server.url, 'POST', '/api/runs', { json: { preset: 'quick', population: 6, elite: 1, generations: 1, minScore: 0.5, seed: 6 } });

@@ -18,7 +18,7 @@ const FILE = join(__dirname, '../public/gallery.json.gz');
 describe('the shipped gallery', () => {
   it('exists, parses and is small', () => {
     expect(existsSync(FILE)).toBe(true);
-    // a fresh clone's first start imports it all (20 runs, 337 KB; 17 runs, 310 KB took 2.2–2.5 s with a run beside it); ≈ 15 KB a run
+    // a fresh clone's first start imports it all (21 runs, 348 KB; 17 runs, 310 KB took 2.2–2.5 s with a run beside it); ≈ 15 KB a run
     expect(statSync(FILE).size).toBeLessThan(350_000);
     const { gallery: g } = readGallery(FILE);
     expect(g.runs.length).toBeGreaterThanOrEqual(2);

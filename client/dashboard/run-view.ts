@@ -142,10 +142,14 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
       renderBestByGeneration(best, run.id, s);
       progress.status(run, s.filter((x) => x.complete).length);
     };
+    // Responses can come back out of order: only the latest reload, started after the last action's answer, is shown
+    // (a reload sent before a pause would otherwise show the run running again after the pause was shown).
+    let latest = 0;
     const reload = async () => {
+      const mine = ++latest;
       try {
         const [r, s, t] = await Promise.all([getRun(id), generations(id), topCreatures(id, 10)]);
-        if (gone()) return;
+        if (gone() || mine !== latest) return;
         if (r.params.generations !== plan.generations) {
           hooks.onChange(r);
           rebuild();
@@ -159,8 +163,13 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
         if (TERMINAL.has(r.status)) stream?.close();
         else stream?.open();
       } catch (e) {
-        if (!gone()) showError(e);
+        if (!gone() && mine === latest) showError(e);
       }
+    };
+    /** An action's answer is newer than any reload still in flight. */
+    const showAnswer = (r: RunDto) => {
+      latest++;
+      showStatus(r);
     };
     const scheduleReload = () => {
       clearTimeout(reloadTimer);
@@ -188,7 +197,7 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
       for (const b of [pause, resume, stop]) b.disabled = true;
       error.hidden = true;
       try {
-        showStatus(await runAction(id, action));
+        showAnswer(await runAction(id, action));
       } catch (e) {
         showError(e);
       }
@@ -206,7 +215,7 @@ export function runView(id: number, hooks: { onChange(run: RunDto): void }): Run
       extendError.hidden = true;
       error.hidden = true;
       try {
-        showStatus(await extendRun(id, Number(extendInput.value)));
+        showAnswer(await extendRun(id, Number(extendInput.value)));
       } catch (err) {
         say(err instanceof Error ? err.message : String(err));
       }
