@@ -155,6 +155,16 @@ export class FitnessAccumulator {
     return this.offFeetBox;
   }
 
+  /** timeOnFeet: the share of the scheduled scored steps that came before it left its feet, what its score is multiplied by; 1 while it has not, or without the rule. */
+  get onFeetShare(): number {
+    return this.params.timeOnFeet && this.offFeetBox >= 0 ? Math.min(1, this.steps / (this.scheduledSteps as number)) : 1;
+  }
+
+  /** The scored steps so far. */
+  get scoredSteps(): number {
+    return this.steps;
+  }
+
   /** The start-feet ('start-feet', 'one-foot', 'alternate'), lowest first, once primed; else [-1, -1]. */
   get startFeet(): readonly [number, number] {
     return this.feet;
@@ -333,8 +343,7 @@ export class FitnessAccumulator {
         : areaOf(this.sx, this.sz, this.cx, this.cz);
     const { damage, exempt } = this.totalDamage();
     // timeOnFeet: a fall keeps the share of the schedule that came before it
-    const onFeet = this.params.timeOnFeet && this.offFeetBox >= 0 ? Math.min(1, this.steps / (this.scheduledSteps as number)) : 1;
-    const fitness = (area / (1 + this.schedule.mu * damage)) * onFeet;
+    const fitness = (area / (1 + this.schedule.mu * damage)) * this.onFeetShare;
     const seconds = this.steps * this.dt;
     const distance = Math.sqrt(ex * ex + ez * ez);
     return {

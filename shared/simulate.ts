@@ -423,9 +423,8 @@ export class Simulation {
         const at = (this.stepIndex * this.params.sim.dt).toFixed(3);
         this.notes.push(`it left its feet at ${at} s: its ${this.body.limbs[offFeet].type} (box ${offFeet}) touched the ground, which ends the evaluation (endsOffFeet)`);
         if (this.params.fitness.timeOnFeet) {
-          const before = this.stepIndex - this.settleSteps;
-          const scheduled = this.totalSteps - this.settleSteps;
-          this.notes.push(`it keeps ${((100 * before) / scheduled).toFixed(1)}% of its score: ${before} of its ${scheduled} scheduled scored steps came before (timeOnFeet)`);
+          const share = this.fitness.onFeetShare;
+          this.notes.push(`it keeps ${(100 * share).toFixed(1)}% of its score: ${this.fitness.scoredSteps} of its ${this.totalSteps - this.settleSteps} scheduled scored steps came before (timeOnFeet)`);
         }
       }
       if (!this.earlyStopped && this.stepIndex > this.settleSteps) this.checkEnd();
