@@ -119,8 +119,11 @@ export function formatTrace(trace: Trace): string {
   const f = (x: number, w: number, d: number) => x.toFixed(d).padStart(w);
   const { airborne, torsoFlips } = trace.summary;
   const g = trace.result.gait;
+  const above = trace.summary.gait.headCounted;
+  // a preset's rules (footing, head on top, a step's motion) can refuse steps the head alone would count
+  const scored = g.headAboveFraction === above ? '' : ` (${pct(g.headAboveFraction)} of the time scored, by the fitness's rules)`;
   const lines = [
-    `head above the threshold ${pct(g.headAboveFraction)} of the time; airborne ${pct(airborne)}; torso turned over ${torsoFlips} times; head travelled ${g.distance.toFixed(2)} m`,
+    `head above the threshold ${pct(above)} of the time${scored}; airborne ${pct(airborne)}; torso turned over ${torsoFlips} times; head travelled ${g.distance.toFixed(2)} m`,
     describeGait(trace.summary.gait),
     `z0 ${trace.z0.toFixed(3)} m; threshold ${(trace.samples[0]?.threshold ?? NaN).toFixed(3)} m; counted while height ${trace.strictThreshold ? '>' : '≥'} the threshold; a sample every ${trace.sampleSteps} steps (${+trace.sampleSeconds.toFixed(6)} s); top: the highest box; ground: boxes on the ground (H head, T torso, L limb)`,
     '     t      x  height      z  h/z0  counted  limbs  body  speed  top  ground',

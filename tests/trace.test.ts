@@ -59,6 +59,17 @@ describe('traceCreature', () => {
     expect(text).toMatch(/^head above the threshold 100% of the time; airborne \d+%; torso turned over 0 times; head travelled 8\.\d\d m\ngait: crawler — head the highest box 0% of the time; /);
   });
 
+  it("says how much of the head's time above the threshold the fitness scored, when the preset's rules refuse some of it", () => {
+    const t = traced('sitter', 0.5); // paper-b-capped-two-feet: a step counts only on at most two limbs
+    const above = t.summary.gait.headCounted;
+    const scored = t.result.gait.headAboveFraction;
+    expect(above).toBeGreaterThan(scored + 0.5); // 100% above, 28% scored (docs/RESULTS.md, change 7)
+    const pct = (x: number) => `${(100 * x).toFixed(0)}%`;
+    expect(formatTrace(t).split('\n')[0]).toBe(
+      `head above the threshold ${pct(above)} of the time (${pct(scored)} of the time scored, by the fitness's rules); airborne ${pct(t.summary.airborne)}; torso turned over ${t.summary.torsoFlips} times; head travelled ${t.result.gait.distance.toFixed(2)} m`,
+    );
+  });
+
   it('samples every step by default (10 ms at most), each with the threshold, the highest box and the boxes on the ground', () => {
     const { params } = loadFixture('stepper');
     const t = traced('stepper', undefined);

@@ -77,7 +77,7 @@ export function renderTop(el: HTMLElement, runId: number, top: readonly Creature
           {},
           ...(['score', 'generation', 'limbs'] as const).map((t) => h('th', { class: 'num' }, t)),
           h('th', {}, 'operator'),
-          h('th', { class: 'num', title: 'share of the scored time with the head high' }, 'head above'),
+          h('th', { class: 'num', title: "share of the scored time the fitness counted: the head high and, where the run's fitness has them, its rules on footing, the head on top and a step's motion" }, 'counted'),
           h('th', { class: 'num' }, 'distance (m)'),
           h('th', { title: GAIT_HEADER_TITLE }, 'gait'),
           h('th', {}, 'flags'),

@@ -167,7 +167,7 @@ export class GaitPanel {
     const g = r.gait;
     const pct = (x: number) => `${(100 * x).toFixed(1)} %`;
     const rows: [string, string, string][] = [
-      ['head above threshold', pct(g.headAboveFraction), 'share of scored steps with the head at or above (1 − δ)·z0'],
+      ['steps counted', pct(g.headAboveFraction), "share of scored steps the fitness counted: the head at or above (1 − δ)·z0 and, where the run's fitness has them, its rules on footing, the head on top and a step's motion"],
       ['limbs touched', String(g.limbsTouched), 'distinct limbs that touched the ground while scored'],
       ['two-limb support', pct(g.twoLimbSupportFraction), 'share of scored steps on at most two LIMB contacts and no torso or head contact'],
       ['head speed', `${g.headSpeed.toFixed(3)} m/s`, 'net horizontal head displacement per scored second'],
