@@ -196,12 +196,31 @@ describe('upright trace', () => {
     expect(run([String(id), '--db', db, '--json', '--every', '0.5']).out).toMatch(/"sampleSteps":50,/);
   });
 
+  it('--set replays the creature under changed parameters, a what-if scored as evaluate() scores it, and says so', () => {
+    const { genome, params } = loadFixture('stepper');
+    const whatIf = evaluate(e, genome, { ...params, sim: { ...params.sim, dt: 0.005 } });
+    const r = run([String(id), '--db', db, '--every', '2', '--set', 'sim.dt=0.005']);
+    expect(r.err).toBe('');
+    expect(r.code).toBe(0); // not a mismatch: nothing was claimed to replay
+    expect(whatIf.fitness).not.toBe(loadFixture('stepper').fx.archivedFitness);
+    expect(r.out.split('\n')[0]).toBe(`creature ${id} (run 1, generation 10): fitness ${loadFixture('stepper').fx.archivedFitness}; with sim.dt=0.005 it scores ${whatIf.fitness} (a what-if: not the archived score)`);
+    expect(r.out).toMatch(/a sample every 400 steps \(2 s\)/);
+    const j = JSON.parse(run([String(id), '--db', db, '--json', '--set', 'sim.dt=0.005']).out);
+    expect(j.settings).toEqual(['sim.dt=0.005']);
+    expect(j.replayed).toBe(whatIf.fitness);
+    expect(j.fitness).toBe(loadFixture('stepper').fx.archivedFitness);
+    expect(JSON.parse(run([String(id), '--db', db, '--json', '--every', '2']).out).settings).toBeUndefined();
+  });
+
   it('rejects an unknown creature and a bad interval with a message', () => {
     for (const [args, msg] of [
       [['999', '--db', db], /no creature 999/],
       [[String(id), '--db', db, '--every', '0'], /--every must be/],
       [[String(id), '--db', db, '--every', 'x'], /--every must be/],
       [[], /trace takes one CREATURE_ID/],
+      [[String(id), '--db', db, '--set', 'population=3'], /--set population=3: only sim\.\* and fitness\.\* parameters/],
+      [[String(id), '--db', db, '--set', 'sim.dt=7'], /invalid parameters: sim\.dt: /],
+      [[String(id), '--db', db, '--set', 'sim.nothing=1'], /no parameter "sim\.nothing"/],
     ] as const) {
       const r = run([...args]);
       expect(r.code).toBe(2);
