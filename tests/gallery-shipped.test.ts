@@ -18,8 +18,8 @@ const FILE = join(__dirname, '../public/gallery.json.gz');
 describe('the shipped gallery', () => {
   it('exists, parses and is small', () => {
     expect(existsSync(FILE)).toBe(true);
-    // a fresh clone's first start imports it all: 21 runs, 352 KB, took 3.9–5.2 s by `upright gallery --import`
-    // (the process's start included) with an evolution run on both cores beside it, 348 KB 3.9–5.1 s; ≈ 15 KB a run
+    // a fresh clone's first start imports it all: 22 runs, 362 KB, took 3.2–3.4 s by `upright gallery --import`
+    // (the process's start included) with an evolution run on both cores beside it (21 runs, 352 KB: 3.9–5.2 s); ≈ 15 KB a run
     expect(statSync(FILE).size).toBeLessThan(400_000);
     const { gallery: g } = readGallery(FILE);
     expect(g.runs.length).toBeGreaterThanOrEqual(2);
