@@ -212,6 +212,17 @@ describe('upright trace', () => {
     expect(JSON.parse(run([String(id), '--db', db, '--json', '--every', '2']).out).settings).toBeUndefined();
   });
 
+  it("prints a creature's flags and notes, which say why its score is 0 or cut short", () => {
+    const r = run([String(id), '--db', db, '--every', '2', '--set', 'sim.maxLinearSpeed=0.5']); // the speed guard at a walking pace
+    expect(r.code).toBe(0);
+    const lines = r.out.split('\n');
+    expect(lines[0]).toMatch(/with sim\.maxLinearSpeed=0\.5 it scores 0 \(a what-if/);
+    expect(lines[1]).toBe('flagged: runaway-speed');
+    expect(lines[2]).toMatch(/^note: limb \d+ reached 0\.\d m\/s, [\d.]+ rad\/s at step \d+$/);
+    expect(lines[3]).toMatch(/^head above the threshold /);
+    expect(run([String(id), '--db', db, '--every', '2']).out.split('\n')[1]).toMatch(/^head above the threshold /); // none when it has neither
+  });
+
   it('rejects an unknown creature and a bad interval with a message', () => {
     for (const [args, msg] of [
       [['999', '--db', db], /no creature 999/],

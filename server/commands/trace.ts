@@ -42,7 +42,9 @@ export default command({
       if (values.json) {
         process.stdout.write(JSON.stringify({ id, runId: c.runId, generation: c.generation, fitness: c.fitness, replayed: trace.result.fitness, ...(settings.length ? { settings } : {}), z0: trace.z0, sampleSteps: trace.sampleSteps, sampleSeconds: trace.sampleSeconds, summary: trace.summary, samples: trace.samples }) + '\n');
       } else {
-        process.stdout.write(`creature ${id} (run ${c.runId}, generation ${c.generation}): fitness ${c.fitness}; ${replayed}\n${formatTrace(trace)}\n`);
+        // flags and notes say why a score is 0 or cut short (a blow-up, a fall that ends the evaluation)
+        const why = [...trace.result.flags.map((f) => `flagged: ${f}`), ...trace.result.notes.map((n) => `note: ${n}`)].map((l) => `${l}\n`).join('');
+        process.stdout.write(`creature ${id} (run ${c.runId}, generation ${c.generation}): fitness ${c.fitness}; ${replayed}\n${why}${formatTrace(trace)}\n`);
       }
       if (!settings.length && trace.result.fitness !== c.fitness) process.exitCode = 1;
     });
