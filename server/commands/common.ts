@@ -93,13 +93,13 @@ export function runParamsOption(
   const preset = values.preset as PresetName | undefined;
   if (!preset || !PRESET_NAMES.includes(preset)) throw new UsageError(`--preset must be one of ${PRESET_NAMES.join(', ')}`);
   const world = worldOption(values.world);
-  return { preset, world, params: settingsOption(presetParams(preset, overrides, world), values.set ?? []) };
+  return { preset, world, params: parametersOption(() => applySettings(presetParams(preset, overrides, world), values.set ?? [])) };
 }
 
-/** `params` with --set's PATH=VALUE settings applied; a bad one is a usage error naming the parameter. */
-export function settingsOption(params: EvolutionParams, settings: readonly string[]): EvolutionParams {
+/** The parameters `make` builds (from options, --set settings); invalid ones are a usage error naming the parameter. */
+export function parametersOption(make: () => EvolutionParams): EvolutionParams {
   try {
-    return applySettings(params, settings);
+    return make();
   } catch (e) {
     const issues = (e as { issues?: { path: PropertyKey[]; message: string }[] }).issues;
     const what = issues ? issues.map((i) => `${i.path.map(String).join('.') || '(parameters)'}: ${i.message}`).join('; ') : (e as Error).message;

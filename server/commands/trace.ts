@@ -1,7 +1,7 @@
 /** `upright trace`: an archived creature simulated again, its gait over time. */
-import { evaluationParamsFor } from '../../shared/evolution.ts';
+import { applySettings, evaluationParamsFor } from '../../shared/evolution.ts';
 import { loadNodeEngine } from '../node-engine.ts';
-import { UsageError, command, idArgument, settingsOption, withArchive } from './common.ts';
+import { UsageError, command, idArgument, parametersOption, withArchive } from './common.ts';
 
 export default command({
   name: 'trace',
@@ -30,7 +30,7 @@ export default command({
         if (!/^(sim|fitness)\./.test(s)) throw new UsageError(`--set ${s}: only sim.* and fitness.* parameters change how a creature is simulated and scored`);
       }
       const runParams = archive.getRun(c.runId)!.params;
-      const params = evaluationParamsFor(settings.length ? settingsOption(runParams, settings) : runParams, c.generation);
+      const params = evaluationParamsFor(settings.length ? parametersOption(() => applySettings(runParams, settings)) : runParams, c.generation);
       const { traceCreature, formatTrace } = await import('../trace.ts');
       const trace = traceCreature(await loadNodeEngine(params.sim.rapierBuild), c.genome, params, every);
       // a what-if is not a replay: its score is expected to differ from the archive's
