@@ -197,18 +197,18 @@ describe('upright trace', () => {
   });
 
   it('--set replays the creature under changed parameters, a what-if scored as evaluate() scores it, and says so', () => {
-    const { genome, params } = loadFixture('stepper');
+    const { fx, genome, params } = loadFixture('stepper');
     const whatIf = evaluate(e, genome, { ...params, sim: { ...params.sim, dt: 0.005 } });
     const r = run([String(id), '--db', db, '--every', '2', '--set', 'sim.dt=0.005']);
     expect(r.err).toBe('');
     expect(r.code).toBe(0); // not a mismatch: nothing was claimed to replay
-    expect(whatIf.fitness).not.toBe(loadFixture('stepper').fx.archivedFitness);
-    expect(r.out.split('\n')[0]).toBe(`creature ${id} (run 1, generation 10): fitness ${loadFixture('stepper').fx.archivedFitness}; with sim.dt=0.005 it scores ${whatIf.fitness} (a what-if: not the archived score)`);
+    expect(whatIf.fitness).not.toBe(fx.archivedFitness);
+    expect(r.out.split('\n')[0]).toBe(`creature ${id} (run 1, generation 10): fitness ${fx.archivedFitness}; with sim.dt=0.005 it scores ${whatIf.fitness} (a what-if: not the archived score)`);
     expect(r.out).toMatch(/a sample every 400 steps \(2 s\)/);
     const j = JSON.parse(run([String(id), '--db', db, '--json', '--set', 'sim.dt=0.005']).out);
     expect(j.settings).toEqual(['sim.dt=0.005']);
     expect(j.replayed).toBe(whatIf.fitness);
-    expect(j.fitness).toBe(loadFixture('stepper').fx.archivedFitness);
+    expect(j.fitness).toBe(fx.archivedFitness);
     expect(JSON.parse(run([String(id), '--db', db, '--json', '--every', '2']).out).settings).toBeUndefined();
   });
 
