@@ -136,23 +136,27 @@ describe('evolution', () => {
 
   it('one and two workers give identical archives, and a run killed with SIGKILL three times resumes to the same archive', async () => {
     const seed = 11;
+    // quick bred to generation 7 (96 creatures): the last kill comes at 29–38 scored, which leaves more than
+    // half the run still to do, so a fast machine cannot finish it between a poll and the kill.
+    const gens = ['--generations', '7'];
+    const total = 96;
     const straight = join(dir, 'one-worker.db');
-    const r1 = cli(['evolve', '--preset', 'quick', '--seed', String(seed), '--workers', '1', '--db', straight]);
+    const r1 = cli(['evolve', '--preset', 'quick', ...gens, '--seed', String(seed), '--workers', '1', '--db', straight]);
     expect(r1.status, r1.stderr).toBe(0);
     const summary = JSON.parse(r1.stdout);
-    expect(summary).toMatchObject({ runId: 1, status: 'finished', generations: 4 });
+    expect(summary).toMatchObject({ runId: 1, status: 'finished', generations: 8 });
     expect(summary.best.fitness).toEqual(expect.any(Number));
     expect(r1.stderr).toMatch(/gen 0 done/);
 
     const killed = join(dir, 'killed.db');
     const rng = Rng.from(2026);
     // Kill at random points of the run's progress (not of the clock, which a fast machine outruns):
-    // once the archive holds a random number of creatures in each third of the 48.
+    // once the archive holds a random number of creatures in each of generations 0, 1 and 2.
     const targets = [rng.int(2, 12), rng.int(15, 26), rng.int(29, 38)];
     let started = false;
     let partial = 0;
     for (const target of targets) {
-      const args = started ? ['resume', '1', '--workers', '2', '--db', killed] : ['evolve', '--preset', 'quick', '--seed', String(seed), '--workers', '2', '--db', killed];
+      const args = started ? ['resume', '1', '--workers', '2', '--db', killed] : ['evolve', '--preset', 'quick', ...gens, '--seed', String(seed), '--workers', '2', '--db', killed];
       started = true;
       const child = spawn(BIN, args, { stdio: ['ignore', 'pipe', 'pipe'] });
       const deadline = Date.now() + 120_000;
@@ -162,25 +166,25 @@ describe('evolution', () => {
       partial = countIn(killed);
       expect(partial).toBeGreaterThanOrEqual(target);
     }
-    expect(partial).toBeLessThan(48); // killed mid-run every time
+    expect(partial).toBeLessThan(total); // killed mid-run every time
     const r2 = cli(['resume', '1', '--workers', '2', '--db', killed]);
     expect(r2.status, r2.stderr).toBe(0);
 
     const a = snapshot(straight, 1);
     const b = snapshot(killed, 1);
     expect(b.integrity).toBe('ok');
-    expect(b.counts).toEqual([0, 1, 2, 3].map(() => Array.from({ length: 12 }, (_, i) => i)));
+    expect(b.counts).toEqual(Array.from({ length: 8 }, () => 0).map(() => Array.from({ length: 12 }, (_, i) => i)));
     expect(b.creatures).toEqual(a.creatures);
     expect(b.stats).toEqual(a.stats);
 
     const runs = JSON.parse(cli(['runs', '--db', killed, '--json']).stdout);
-    expect(runs[0]).toMatchObject({ id: 1, status: 'finished', preset: 'quick', generation: 3 });
+    expect(runs[0]).toMatchObject({ id: 1, status: 'finished', preset: 'quick', generation: 7 });
     const lines = cli(['export', '1', '--db', killed]).stdout.trim().split('\n').map((l) => JSON.parse(l));
-    expect(lines).toHaveLength(48);
+    expect(lines).toHaveLength(total);
     for (const k of ['id', 'generation', 'index', 'genome', 'fitness', 'parents', 'operator']) expect(lines[20]).toHaveProperty(k);
     const csv = cli(['export', '1', '--format', 'alife', '--db', killed]).stdout.trim().split('\n');
     expect(csv[0]).toMatch(/^id,ancestor_list,origin_time/);
-    expect(csv).toHaveLength(49);
+    expect(csv).toHaveLength(total + 1);
     expect(csv.filter((l) => l.includes('[NONE]'))).toHaveLength(12); // generation 0
 
     // the RESULTS figures come from the archive by one command
@@ -188,7 +192,7 @@ describe('evolution', () => {
     const rep = cli(['report', '1', '--db', killed, '--out', out]);
     expect(rep.status, rep.stderr).toBe(0);
     const summary2 = JSON.parse(readFileSync(join(out, 'summary.json'), 'utf8'));
-    expect(summary2.generations).toHaveLength(4);
+    expect(summary2.generations).toHaveLength(8);
     const check = Archive.open(killed);
     expect(summary2.generations.map((g: { mean: number }) => g.mean)).toEqual(check.generationStats(1).map((g) => g.mean));
     check.close();
