@@ -68,12 +68,31 @@ describe('GET /api/creatures/:id/gait', () => {
   });
 
   it('computes each creature once: concurrent and later requests get the same answer', async () => {
-    const [a, b] = await Promise.all([call(server.url, 'GET', `/api/creatures/${ids.toppler}/gait`), call(server.url, 'GET', `/api/creatures/${ids.toppler}/gait`)]);
-    expect(a.body).toEqual(b.body);
-    expect(a.body.gait.class).toBe('toppler');
-    const t0 = Date.now();
-    expect((await call(server.url, 'GET', `/api/creatures/${ids.toppler}/gait`)).body).toEqual(a.body);
-    expect(Date.now() - t0).toBeLessThan(100);
+    // A server of its own whose gait jobs are counted (run in this thread, as ./gait-worker.ts runs them).
+    let jobs = 0;
+    const counting: Evaluator = {
+      concurrency: 1,
+      async map(js, onResult) {
+        for (const job of js) {
+          jobs++;
+          await onResult({ key: job.key, result: measureGait(e, job.genome, job.params), attempts: 1 });
+        }
+      },
+      async close() {},
+    };
+    const own = await createServer({ db, port: 0, evaluator: new InlineEvaluator(), clientDir: join(tmp.dir, 'no-client'), resume: false, gait: { evaluator: counting } });
+    try {
+      const url = `/api/creatures/${ids.toppler}/gait`;
+      const [a, b] = await Promise.all([call(own.url, 'GET', url), call(own.url, 'GET', url)]);
+      expect(a.body).toEqual(b.body);
+      expect(a.body.gait.class).toBe('toppler');
+      expect((await call(own.url, 'GET', url)).body).toEqual(a.body);
+      expect(jobs).toBe(1);
+      expect((await call(own.url, 'GET', `/api/creatures/${ids.stepper}/gait`)).body.gait.class).toBe('crawler');
+      expect(jobs).toBe(2);
+    } finally {
+      await own.close();
+    }
   });
 
   it('a replay that differs from the archived score is not verified; a body that fails the quality checks has no class', async () => {
