@@ -2,7 +2,7 @@
  * The gait census of a run: every generation's best creature replayed
  * (server/trace.ts) and classed by shared/gait.ts, as docs/RESULTS.md reports it.
  *
- *   node --import tsx tests/bench/census.ts --db data/authors-b.db --run 1 [--json]
+ *   node --import tsx tests/bench/census.ts --db data/authors-b.db --run 1 [--from G] [--to G] [--json]
  */
 import { traceCreature } from '../../server/trace.ts';
 import { openRunBests } from './run-bests.ts';

@@ -7,18 +7,21 @@ import { Archive } from '../../server/archive.ts';
 import { loadNodeEngine } from '../../server/node-engine.ts';
 import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
 
-/** Reads `--db PATH --run ID [--json]` from the command line and loads the run's engine. */
+/** Reads `--db PATH --run ID [--from G] [--to G] [--json]` from the command line and loads the run's engine (--from/--to: only those generations, so two processes can share a long run's census). */
 export async function openRunBests() {
-  const { values } = parseArgs({ options: { db: { type: 'string' }, run: { type: 'string' }, json: { type: 'boolean' } } });
+  const { values } = parseArgs({ options: { db: { type: 'string' }, run: { type: 'string' }, json: { type: 'boolean' }, from: { type: 'string' }, to: { type: 'string' } } });
   const archive = Archive.open(values.db ?? 'data/upright.db');
   const runId = Number(values.run ?? 1);
   const run = archive.getRun(runId);
   if (!run) throw new Error(`no run ${runId}`);
   const params = evolutionParamsSchema.parse(run.params);
+  const from = Number(values.from ?? 0);
+  const to = Number(values.to ?? Infinity);
+  if (!Number.isInteger(from) || !(Number.isInteger(to) || to === Infinity)) throw new Error(`--from and --to must be generations, got ${values.from} and ${values.to}`);
   const engine = await loadNodeEngine(params.sim.rapierBuild);
   const bests = archive
     .generationStats(runId)
-    .filter((s) => s.bestCreatureId !== null)
+    .filter((s) => s.bestCreatureId !== null && s.generation >= from && s.generation <= to)
     .map((s) => {
       const c = archive.getCreature(s.bestCreatureId!)!;
       return { creature: c, params: evaluationParamsFor(params, c.generation) };
