@@ -7,9 +7,10 @@ import { Archive } from '../../server/archive.ts';
 import { loadNodeEngine } from '../../server/node-engine.ts';
 import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
 
-/** Reads `--db PATH --run ID [--from G] [--to G] [--json]` from the command line and loads the run's engine (--from/--to: only those generations, so two processes can share a long run's census). */
-export async function openRunBests() {
-  const { values } = parseArgs({ options: { db: { type: 'string' }, run: { type: 'string' }, json: { type: 'boolean' }, from: { type: 'string' }, to: { type: 'string' } } });
+/** Reads (with a boolean option of each name in flags) `--db PATH --run ID [--from G] [--to G] [--every N] [--json]` from the command line and loads the run's engine (--from/--to/--every: only those generations, every Nth from G, so two processes can share a long run's census). */
+export async function openRunBests(flags: readonly string[] = []) {
+  const extra = Object.fromEntries(flags.map((f) => [f, { type: 'boolean' as const }]));
+  const { values } = parseArgs({ options: { db: { type: 'string' }, run: { type: 'string' }, json: { type: 'boolean' }, from: { type: 'string' }, to: { type: 'string' }, every: { type: 'string' }, ...extra } });
   const archive = Archive.open(values.db ?? 'data/upright.db');
   const runId = Number(values.run ?? 1);
   const run = archive.getRun(runId);
@@ -17,14 +18,16 @@ export async function openRunBests() {
   const params = evolutionParamsSchema.parse(run.params);
   const from = Number(values.from ?? 0);
   const to = Number(values.to ?? Infinity);
+  const every = Number(values.every ?? 1);
   if (!Number.isInteger(from) || !(Number.isInteger(to) || to === Infinity)) throw new Error(`--from and --to must be generations, got ${values.from} and ${values.to}`);
+  if (!Number.isInteger(every) || every < 1) throw new Error(`--every must be a whole number ≥ 1, got ${values.every}`);
   const engine = await loadNodeEngine(params.sim.rapierBuild);
   const bests = archive
     .generationStats(runId)
-    .filter((s) => s.bestCreatureId !== null && s.generation >= from && s.generation <= to)
+    .filter((s) => s.bestCreatureId !== null && s.generation >= from && s.generation <= to && (s.generation - from) % every === 0)
     .map((s) => {
       const c = archive.getCreature(s.bestCreatureId!)!;
       return { creature: c, params: evaluationParamsFor(params, c.generation) };
     });
-  return { archive, engine, bests, json: values.json === true };
+  return { archive, engine, bests, json: values.json === true, flags: Object.fromEntries(flags.map((f) => [f, (values as Record<string, unknown>)[f] === true])) };
 }
