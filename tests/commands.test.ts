@@ -47,6 +47,8 @@ describe('the command declarations', () => {
       for (const [o, spec] of Object.entries(c.options)) {
         expect(r.stdout, `${c.name} --${o}`).toContain(`--${o}`);
         expect(spec.help, `${c.name} --${o}`).not.toBe('');
+        // the help generator says "(repeatable)" itself
+        if (spec.multiple) expect(spec.help, `${c.name} --${o}`).not.toMatch(/repeatable/);
       }
     }
     expect(upright(['help', 'fly']).status).toBe(2);

@@ -16,7 +16,7 @@ export default command({
     db: { type: 'string', value: 'PATH', help: 'the archive (default data/upright.db)' },
     every: { type: 'string', value: 'SECONDS', help: 'the sampling interval, in (0, 600]' },
     json: { type: 'boolean', help: 'every sample as JSON' },
-    set: { type: 'string', multiple: true, value: 'PATH=VALUE', help: 'replay with a sim.* or fitness.* parameter changed (docs/parameters.md) (repeatable)' },
+    set: { type: 'string', multiple: true, value: 'PATH=VALUE', help: 'replay with a sim.* or fitness.* parameter changed (docs/parameters.md)' },
   },
   async run(values, positionals) {
     const id = idArgument(positionals, 'trace', 'CREATURE_ID');
