@@ -171,11 +171,28 @@ function invalidResult(note: string): OracleResult {
   };
 }
 
+/** Our fitness rules that these parameters turn on: the C fitness has none of them. */
+export function fitnessExtensionsOn(params: EvaluationParams): string[] {
+  const fitness = params.fitness as Readonly<Record<string, unknown>>;
+  return FITNESS_EXTENSIONS.filter((k) => fitness[k] !== undefined && fitness[k] !== false);
+}
+
+/** The parameters with every one of our fitness rules taken off: the printed or the authors' fitness alone, which the oracle scores. */
+export function withoutFitnessExtensions(params: EvaluationParams): EvaluationParams {
+  const fitness: Record<string, unknown> = { ...params.fitness };
+  for (const k of FITNESS_EXTENSIONS) delete fitness[k];
+  return { ...params, fitness: fitness as EvaluationParams['fitness'] };
+}
+
+/** The fitness variant these parameters score by, of one oracle output. */
+export function scoredVariant(out: OracleOutput, params: EvaluationParams): OracleVariant {
+  return params.fitness.variant === 'authors-code' ? out.authorsCode : out.paper;
+}
+
 /** Scores every genome in ODE under these parameters; see the top of this file. */
 export async function oracleEvaluate(genomes: readonly Genome[], params: EvaluationParams, opts: OracleOptions = {}): Promise<OracleResult[]> {
   // the C fitness implements the printed and the authors' rules, not our extensions: refuse rather than score something else
-  const fitness = params.fitness as Readonly<Record<string, unknown>>;
-  const unsupported = FITNESS_EXTENSIONS.filter((k) => fitness[k] !== undefined && fitness[k] !== false);
+  const unsupported = fitnessExtensionsOn(params);
   if (unsupported.length) throw new Error(`the ODE oracle does not implement fitness.${unsupported.join(', fitness.')}`);
   const binary = ensureOracleBuilt();
   const kernel = opts.kernel ?? (await loadNodeKernel());
@@ -191,7 +208,7 @@ export async function oracleEvaluate(genomes: readonly Genome[], params: Evaluat
       throw e;
     }
     const out = await runOracle(phenotype, opts.args ?? [], binary);
-    return { ...out, fitness: params.fitness.variant === 'authors-code' ? out.authorsCode.fitness : out.paper.fitness };
+    return { ...out, fitness: scoredVariant(out, params).fitness };
   };
   const worker = async () => {
     while (next < genomes.length) {

@@ -138,13 +138,14 @@ describe('evolution', () => {
     const seed = 11;
     // quick bred to generation 7 (96 creatures): the last kill comes at 29–38 scored, which leaves more than
     // half the run still to do, so a fast machine cannot finish it between a poll and the kill.
-    const gens = ['--generations', '7'];
-    const total = 96;
+    const generations = 7;
+    const gens = ['--generations', String(generations)];
+    const total = (generations + 1) * 12;
     const straight = join(dir, 'one-worker.db');
     const r1 = cli(['evolve', '--preset', 'quick', ...gens, '--seed', String(seed), '--workers', '1', '--db', straight]);
     expect(r1.status, r1.stderr).toBe(0);
     const summary = JSON.parse(r1.stdout);
-    expect(summary).toMatchObject({ runId: 1, status: 'finished', generations: 8 });
+    expect(summary).toMatchObject({ runId: 1, status: 'finished', generations: generations + 1 });
     expect(summary.best.fitness).toEqual(expect.any(Number));
     expect(r1.stderr).toMatch(/gen 0 done/);
 
@@ -173,12 +174,12 @@ describe('evolution', () => {
     const a = snapshot(straight, 1);
     const b = snapshot(killed, 1);
     expect(b.integrity).toBe('ok');
-    expect(b.counts).toEqual(Array.from({ length: 8 }, () => 0).map(() => Array.from({ length: 12 }, (_, i) => i)));
+    expect(b.counts).toEqual(Array.from({ length: generations + 1 }, () => Array.from({ length: 12 }, (_, i) => i)));
     expect(b.creatures).toEqual(a.creatures);
     expect(b.stats).toEqual(a.stats);
 
     const runs = JSON.parse(cli(['runs', '--db', killed, '--json']).stdout);
-    expect(runs[0]).toMatchObject({ id: 1, status: 'finished', preset: 'quick', generation: 7 });
+    expect(runs[0]).toMatchObject({ id: 1, status: 'finished', preset: 'quick', generation: generations });
     const lines = cli(['export', '1', '--db', killed]).stdout.trim().split('\n').map((l) => JSON.parse(l));
     expect(lines).toHaveLength(total);
     for (const k of ['id', 'generation', 'index', 'genome', 'fitness', 'parents', 'operator']) expect(lines[20]).toHaveProperty(k);
@@ -192,7 +193,7 @@ describe('evolution', () => {
     const rep = cli(['report', '1', '--db', killed, '--out', out]);
     expect(rep.status, rep.stderr).toBe(0);
     const summary2 = JSON.parse(readFileSync(join(out, 'summary.json'), 'utf8'));
-    expect(summary2.generations).toHaveLength(8);
+    expect(summary2.generations).toHaveLength(generations + 1);
     const check = Archive.open(killed);
     expect(summary2.generations.map((g: { mean: number }) => g.mean)).toEqual(check.generationStats(1).map((g) => g.mean));
     check.close();

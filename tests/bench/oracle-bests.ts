@@ -9,16 +9,15 @@
  *
  *   node --import tsx tests/bench/oracle-bests.ts --db data/authors-a-1ms.db --run 1 [--from G] [--to G] [--every N] [--paper-fitness] [--json]
  *
- * The oracle has none of our fitness rules (server/oracle.ts FITNESS_EXTENSIONS):
+ * The oracle has none of our fitness rules (server/oracle.ts fitnessExtensionsOn):
  * --paper-fitness scores a run bred under them by the printed fitness in ODE,
  * which is then not comparable with the archived score; the head's net
  * horizontal displacement is (the archive's `distance`, Rapier, against the
  * head's end in ODE less its start). One oracle process at a time.
  */
-import { FITNESS_EXTENSIONS, oracleEvaluate } from '../../server/oracle.ts';
+import { fitnessExtensionsOn, oracleEvaluate, scoredVariant, withoutFitnessExtensions } from '../../server/oracle.ts';
 import { loadNodeKernel } from '../../server/node-engine.ts';
 import { phenotypeOf } from '../../server/phenotype.ts';
-import type { EvaluationParams } from '../../shared/params.ts';
 import { oracleParams } from '../../shared/worlds.ts';
 import { openRunBests } from './run-bests.ts';
 
@@ -26,19 +25,14 @@ const { archive, bests, json, flags } = await openRunBests(['paper-fitness']);
 const kernel = await loadNodeKernel();
 const rows = [];
 for (const { creature: c, params: bred } of bests) {
-  let params: EvaluationParams = oracleParams(bred);
-  const removed = FITNESS_EXTENSIONS.filter((k) => (params.fitness as Record<string, unknown>)[k] !== undefined);
-  if (removed.length && flags['paper-fitness']) {
-    const fitness: Record<string, unknown> = { ...params.fitness };
-    for (const k of removed) delete fitness[k];
-    params = { ...params, fitness: fitness as EvaluationParams['fitness'] };
-  }
+  const removed = flags['paper-fitness'] ? fitnessExtensionsOn(bred) : [];
+  const params = oracleParams(removed.length ? withoutFitnessExtensions(bred) : bred);
   const [o] = await oracleEvaluate([c.genome], params, { kernel, concurrency: 1 });
   const start = phenotypeOf(c.genome, params, kernel);
   const p0 = start.boxes[start.head].position;
   const end = o.head;
   const moved = typeof end[0] === 'number' && typeof end[2] === 'number' ? Math.hypot(end[0] - p0[0], end[2] - p0[2]) : null;
-  const variant = params.fitness.variant === 'paper' ? o.paper : o.authorsCode;
+  const variant = scoredVariant(o, params);
   const row = {
     generation: c.generation,
     id: c.id,
@@ -50,7 +44,7 @@ for (const { creature: c, params: bred } of bests) {
     odeDistance: moved,
     z0: o.z0,
     headEnd: end[1],
-    removedRules: flags['paper-fitness'] ? removed : [],
+    removedRules: removed,
     flags: o.flags,
   };
   rows.push(row);
