@@ -7,13 +7,15 @@
  * trajectories: docs/RESULTS.md, "The authors' world"), so read the trend
  * over many creatures, not one pair.
  *
- *   node --import tsx tests/bench/oracle-bests.ts --db data/authors-a-1ms.db --run 1 [--from G] [--to G] [--every N] [--paper-fitness] [--json]
+ *   node --import tsx tests/bench/oracle-bests.ts --db data/authors-a-1ms.db --run 1 [--from G] [--to G] [--every N] [--paper-fitness] [--oracle "ARGS"] [--json]
  *
  * The oracle has none of our fitness rules (server/oracle.ts fitnessExtensionsOn):
  * --paper-fitness scores a run bred under them by the printed fitness in ODE,
  * which is then not comparable with the archived score; the head's net
  * horizontal displacement is (the archive's `distance`, Rapier, against the
- * head's end in ODE less its start). One oracle process at a time.
+ * head's end in ODE less its start). --oracle passes options to ode-oracle
+ * (split at spaces), e.g. --oracle "--joint-cfm 1e-10 --joint-erp 0.2" for
+ * rigid hinges. One oracle process at a time.
  */
 import { fitnessExtensionsOn, oracleEvaluate, scoredVariant, withoutFitnessExtensions } from '../../server/oracle.ts';
 import { loadNodeKernel } from '../../server/node-engine.ts';
@@ -21,13 +23,15 @@ import { phenotypeOf } from '../../server/phenotype.ts';
 import { oracleParams } from '../../shared/worlds.ts';
 import { openRunBests } from './run-bests.ts';
 
-const { archive, bests, json, flags } = await openRunBests(['paper-fitness']);
+const { archive, bests, json, flags, strings } = await openRunBests(['paper-fitness'], ['oracle']);
+const oracleArgs = (strings.oracle ?? '').split(/\s+/).filter(Boolean);
+if (!json && oracleArgs.length) console.log(`ode-oracle ${oracleArgs.join(' ')}`);
 const kernel = await loadNodeKernel();
 const rows = [];
 for (const { creature: c, params: bred } of bests) {
   const removed = flags['paper-fitness'] ? fitnessExtensionsOn(bred) : [];
   const params = oracleParams(removed.length ? withoutFitnessExtensions(bred) : bred);
-  const [o] = await oracleEvaluate([c.genome], params, { kernel, concurrency: 1 });
+  const [o] = await oracleEvaluate([c.genome], params, { kernel, concurrency: 1, args: oracleArgs });
   const start = phenotypeOf(c.genome, params, kernel);
   const p0 = start.boxes[start.head].position;
   const end = o.head;

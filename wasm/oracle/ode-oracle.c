@@ -352,8 +352,8 @@ typedef struct {
   dGeomID ground;
   dBodyID body[MAX_BOXES];
   dJointID hinge[MAX_BOXES];
-  int max_contacts, pyramid;
-  double mu;
+  int max_contacts, pyramid, soft_contacts;
+  double mu, contact_cfm, contact_erp;
   int touching[MAX_BOXES];
   long contact_count;
 } World;
@@ -372,6 +372,12 @@ static void near_callback(void *data, dGeomID g1, dGeomID g2) {
        contact and direction, not a ratio to the normal force; --friction-pyramid makes it one */
     contact.surface.mode = W->pyramid ? dContactApprox1 : 0;
     contact.surface.mu = W->mu;
+    /* with --joint-cfm/--joint-erp the world's values are the hinges'; the contacts keep --cfm/--erp */
+    if (W->soft_contacts) {
+      contact.surface.mode |= dContactSoftCFM | dContactSoftERP;
+      contact.surface.soft_cfm = W->contact_cfm;
+      contact.surface.soft_erp = W->contact_erp;
+    }
     contact.geom = geoms[k];
     dJointID j = dJointCreateContact(W->world, W->contacts, &contact);
     dJointAttach(j, b1, b2);
@@ -386,7 +392,7 @@ static void near_callback(void *data, dGeomID g1, dGeomID g2) {
 
 typedef struct {
   int max_contacts, pyramid, guards;
-  double cfm, erp, fudge, fmax_override, mu_override, motor_cfm;
+  double cfm, erp, fudge, fmax_override, mu_override, motor_cfm, joint_cfm, joint_erp;
   const char *trace, *input;
 } Options;
 
@@ -396,7 +402,10 @@ static void usage(void) {
       "  --contacts N        contact points per collision (dCollide's maximum; default 4)\n"
       "  --cfm X --erp X     world CFM and ERP (default 0.01, 0.015)\n"
       "  --fmax F            motor F_max (default: the phenotype's sim.maxMotorForce)\n"
-      "  --motor-cfm X       hinge dParamCFM, the motor's softness (default: the world CFM)\n"
+      "  --joint-cfm X --joint-erp X\n"
+      "                      the hinges' own CFM and ERP (their five positional rows and their stops;\n"
+      "                      default: --cfm, --erp); contacts and the motor keep --cfm and --erp\n"
+      "  --motor-cfm X       hinge dParamCFM, the motor's softness (default: --cfm)\n"
       "  --mu X              contact mu, a force limit per contact point in mode 0 (default 1, the authors')\n"
       "  --fudge X           hinge limit fudge factor (default 0.3)\n"
       "  --friction-pyramid  dContactApprox1: friction bounded by mu times the normal force\n"
@@ -415,7 +424,7 @@ static double arg_num(int argc, char **argv, int *i) {
 }
 
 static void parse_options(int argc, char **argv, Options *o) {
-  *o = (Options){.max_contacts = 4, .guards = 1, .cfm = 0.01, .erp = 0.015, .fudge = 0.3, .fmax_override = -1, .mu_override = -1, .motor_cfm = -1};
+  *o = (Options){.max_contacts = 4, .guards = 1, .cfm = 0.01, .erp = 0.015, .fudge = 0.3, .fmax_override = -1, .mu_override = -1, .motor_cfm = -1, .joint_cfm = -1, .joint_erp = -1};
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (strcmp(a, "--contacts") == 0) {
@@ -426,6 +435,12 @@ static void parse_options(int argc, char **argv, Options *o) {
     else if (strcmp(a, "--erp") == 0) o->erp = arg_num(argc, argv, &i);
     else if (strcmp(a, "--fmax") == 0) o->fmax_override = arg_num(argc, argv, &i);
     else if (strcmp(a, "--motor-cfm") == 0) o->motor_cfm = arg_num(argc, argv, &i);
+    else if (strcmp(a, "--joint-cfm") == 0) {
+      if ((o->joint_cfm = arg_num(argc, argv, &i)) < 0) die(2, "--joint-cfm must be >= 0");
+    } else if (strcmp(a, "--joint-erp") == 0) {
+      o->joint_erp = arg_num(argc, argv, &i);
+      if (o->joint_erp < 0 || o->joint_erp > 1) die(2, "--joint-erp must be in [0, 1]");
+    }
     else if (strcmp(a, "--mu") == 0) o->mu_override = arg_num(argc, argv, &i);
     else if (strcmp(a, "--fudge") == 0) o->fudge = arg_num(argc, argv, &i);
     else if (strcmp(a, "--friction-pyramid") == 0) o->pyramid = 1;
@@ -509,8 +524,12 @@ int main(int argc, char **argv) {
      world sets to mimic this force limit (shared/worlds.ts), not ODE's mu */
   W.mu = opt.mu_override >= 0 ? opt.mu_override : 1;
   dWorldSetGravity(W.world, 0, -c.gravity, 0);
-  dWorldSetCFM(W.world, opt.cfm);
-  dWorldSetERP(W.world, opt.erp);
+  /* mode 0 contacts and the hinges take the world's CFM and ERP; --joint-cfm/--joint-erp part them */
+  W.soft_contacts = opt.joint_cfm >= 0 || opt.joint_erp >= 0;
+  W.contact_cfm = opt.cfm;
+  W.contact_erp = opt.erp;
+  dWorldSetCFM(W.world, opt.joint_cfm >= 0 ? opt.joint_cfm : opt.cfm);
+  dWorldSetERP(W.world, opt.joint_erp >= 0 ? opt.joint_erp : opt.erp);
   W.ground = dCreatePlane(W.space, 0, 1, 0, 0);
 
   for (int i = 0; i < c.n; i++) {
@@ -542,7 +561,8 @@ int main(int argc, char **argv) {
     dJointSetHingeParam(j, dParamLoStop, b->limits[0]);
     dJointSetHingeParam(j, dParamHiStop, b->limits[1]);
     dJointSetHingeParam(j, dParamFudgeFactor, opt.fudge);
-    if (opt.motor_cfm >= 0) dJointSetHingeParam(j, dParamCFM, opt.motor_cfm);
+    /* dParamCFM (the motor row) starts at the world CFM, which --joint-cfm may have changed */
+    dJointSetHingeParam(j, dParamCFM, opt.motor_cfm >= 0 ? opt.motor_cfm : opt.cfm);
     dJointSetHingeParam(j, dParamVel, 0);
     dJointSetHingeParam(j, dParamFMax, fmax / 10); /* [code] MAXFORCE at construction; every actuation sets F_max */
     W.hinge[i] = j;
