@@ -5,7 +5,11 @@
  *   - a toppling stilt (a 3 m limb upright on a small torso, held only by its
  *     motor's brake, the head off its side): the height the head lost in 2.5 s;
  *   - a motorised hinged pair (a torso and one limb on a vertical hinge, a
- *     constant motor target): the hinge's angular speed at 0.5 s.
+ *     constant motor target): the hinge's angular speed at 0.5 s;
+ *   - a loaded hinge (a torso lying on the ground, a limb each side on a
+ *     horizontal hinge, both driven down at a constant target onto the ground,
+ *     so the motors lift the body through the hinges): the head's greatest
+ *     rise above its height at the settle's end within 1.5 s.
  *
  *   node --import tsx tests/bench/scenes.ts [--set PATH=VALUE]...
  */
@@ -34,7 +38,8 @@ const dir = mkdtempSync(join(tmpdir(), 'scenes-'));
 /** A constant motor target: a hidden neuron with no inputs outputs sigmoid(threshold); the actuator weighs it. */
 const constantDrive = (w: number) => ({ neurons: [{ fn: 'sigmoid' as const, threshold: 0.5, inputs: [] }], actuator: [[0, 7, w] as const] });
 
-const scenes: { name: string; genome: Genome; measure: 'rest' | 'fall' | 'hinge' }[] = [
+type Measure = 'rest' | 'fall' | 'hinge' | 'rise';
+const scenes: { name: string; genome: Genome; measure: Measure }[] = [
   {
     name: 'dropped box (head resting height, m)',
     genome: genome(gene('TORSO', -1, { size: [1.2, 0.4, 1.2] }), gene('HEAD', 0, { size: [0.4, 0.4, 0.4], attach: [0, Math.PI / 2] })),
@@ -59,6 +64,21 @@ const scenes: { name: string; genome: Genome; measure: 'rest' | 'fall' | 'hinge'
     ),
     measure: 'hinge',
   },
+  // the target: −1.8 rad/s, as the pair's; and −6 rad/s, the most a brain can ask (kernel.c: 6 · tanh)
+  ...[
+    ['loaded hinge (the head\'s greatest rise in 1.5 s, m)', -0.5],
+    ['loaded hinge at full drive (the same, m)', -5],
+  ].map(([name, w]) => ({
+    name: name as string,
+    genome: genome(
+      gene('TORSO', -1, { size: [1.2, 0.4, 1.2] }),
+      gene('HEAD', 0, { size: [0.3, 0.3, 0.3], attach: [0, Math.PI / 2] }),
+      // out of the side, hinged across the limb (a horizontal axis), mirrored on the other side;
+      // a negative target turns both tips down onto the ground
+      gene('LIMB', 0, { size: [0.8, 0.2, 0.3], attach: [Math.PI / 2, 0], reflect: true, joint: { axis: Math.PI / 2, min: -2.3, max: 2.3 }, ...constantDrive(w as number) }),
+    ),
+    measure: 'rise' as const,
+  })),
 ];
 
 type Sample = { t: number; head: number[]; rotation: number[]; angvel: number[] };
@@ -88,8 +108,8 @@ function rapier(g: Genome): Sample[] {
 
 function ode(g: Genome, name: string): Sample[] {
   const p = oracleParams(params);
-  const file = join(dir, `${name.split(' ')[1]}.json`);
-  const trace = join(dir, `${name.split(' ')[1]}.trace`);
+  const file = join(dir, `${name.replace(/\W+/g, '-')}.json`);
+  const trace = join(dir, `${name.replace(/\W+/g, '-')}.trace`);
   writeFileSync(file, JSON.stringify(phenotypeOf(g, p, engine.kernel)));
   execFileSync(oracle, ['--trace', trace, file], { stdio: ['ignore', 'ignore', 'inherit'] });
   return readFileSync(trace, 'utf8')
@@ -99,8 +119,9 @@ function ode(g: Genome, name: string): Sample[] {
     .map((f) => ({ t: f.step * AUTHORS_DT, head: f.head, rotation: f.rotation, angvel: f.angvel }));
 }
 
-function measure(kind: 'rest' | 'fall' | 'hinge', s: Sample[]): number {
+function measure(kind: Measure, s: Sample[]): number {
   if (kind === 'rest') return s.find((x) => x.t >= 1)!.head[1];
+  if (kind === 'rise') return Math.max(...s.filter((x) => x.t <= s[0].t + 1.5).map((x) => x.head[1])) - s[0].head[1];
   if (kind === 'fall') {
     const z0 = s[0].head[1];
     const end = s.find((x) => x.t >= s[0].t + 2.5)!;

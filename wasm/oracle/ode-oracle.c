@@ -410,7 +410,8 @@ static void usage(void) {
       "  --fudge X           hinge limit fudge factor (default 0.3)\n"
       "  --friction-pyramid  dContactApprox1: friction bounded by mu times the normal force\n"
       "  --no-guards         no runaway-speed guard (non-finite states still end the run)\n"
-      "  --trace FILE        one JSON line per frame from the settle's end on\n",
+      "  --trace FILE        one JSON line per frame from the settle's end on (the fitness's frame, each\n"
+      "                      box's position and each hinge's stretch, its anchors' distance)\n",
       stderr);
   exit(2);
 }
@@ -481,7 +482,28 @@ static void print_array(FILE *f, const double *a, int n) {
   fputc(']', f);
 }
 
-static void trace_frame(FILE *f, int step, const Creature *c, const Frame *fr) {
+/* each box's centre, and how far each hinge's two anchors are apart (ODE's soft hinges stretch;
+   0 for the root, which has no hinge) */
+static void trace_bodies(FILE *f, const Creature *c, const World *W) {
+  double pos[3 * MAX_BOXES], stretch[MAX_BOXES];
+  for (int l = 0; l < c->n; l++) {
+    const dReal *p = dBodyGetPosition(W->body[l]);
+    for (int k = 0; k < 3; k++) pos[3 * l + k] = p[k];
+    stretch[l] = 0;
+    if (l > 0) {
+      dVector3 a1, a2;
+      dJointGetHingeAnchor(W->hinge[l], a1);
+      dJointGetHingeAnchor2(W->hinge[l], a2);
+      stretch[l] = sqrt((a1[0] - a2[0]) * (a1[0] - a2[0]) + (a1[1] - a2[1]) * (a1[1] - a2[1]) + (a1[2] - a2[2]) * (a1[2] - a2[2]));
+    }
+  }
+  fputs(",\"position\":", f);
+  print_array(f, pos, 3 * c->n);
+  fputs(",\"stretch\":", f);
+  print_array(f, stretch, c->n);
+}
+
+static void trace_frame(FILE *f, int step, const Creature *c, const Frame *fr, const World *W) {
   fprintf(f, "{\"step\":%d,\"touching\":[", step);
   for (int l = 0; l < c->n; l++) fprintf(f, l ? ",%d" : "%d", fr->touching[l]);
   fputs("],\"linvel\":", f);
@@ -492,6 +514,7 @@ static void trace_frame(FILE *f, int step, const Creature *c, const Frame *fr) {
   print_array(f, fr->q, 4 * c->n);
   fputs(",\"head\":", f);
   print_array(f, fr->head, 3);
+  trace_bodies(f, c, W);
   fputs("}\n", f);
 }
 
@@ -612,7 +635,7 @@ int main(int argc, char **argv) {
     memcpy(fr.touching, W.touching, sizeof fr.touching);
     if (step == c.settle) fit_prime(&fit, &c, &fr);
     else if (step > c.settle) fit_step(&fit, &c, &fr);
-    if (trace && step >= c.settle) trace_frame(trace, step, &c, &fr);
+    if (trace && step >= c.settle) trace_frame(trace, step, &c, &fr, &W);
     if (step >= c.steps) break;
     k_step(kid);
     for (int l = 1; l < c.n; l++) {

@@ -1,0 +1,115 @@
+/**
+ * One archived creature frame by frame in Rapier and in ODE (the oracle),
+ * side by side: the head's height and vertical speed, the deepest penetration
+ * into the ground, the hinges' largest stretch (their anchors' distance) and
+ * the boxes on the ground. For reading what one engine does that the other
+ * does not (docs/RESULTS.md, "Do the evolved creatures move the same in
+ * ODE?"); times are simulated seconds from the start.
+ *
+ *   node --import tsx tests/bench/frames.ts --db DB --id N [--from S] [--to S] [--every K] [--oracle "ARGS"]
+ *
+ * --every K: one row every K of the oracle's 1 ms frames (default 10); Rapier
+ * rows are at its own step nearest those times. Both engines run without the
+ * run's fitness rules (they do not change the physics, only when a run may
+ * stop). --oracle passes options to ode-oracle, split at spaces.
+ */
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { parseArgs } from 'node:util';
+import { Archive } from '../../server/archive.ts';
+import { loadNodeEngine } from '../../server/node-engine.ts';
+import { ensureOracleBuilt, fitnessExtensionsOn, withoutFitnessExtensions } from '../../server/oracle.ts';
+import { phenotypeOf } from '../../server/phenotype.ts';
+import { execFileSync } from 'node:child_process';
+import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
+import { STATE_STRIDE } from '../../shared/kernel.ts';
+import { Simulation } from '../../shared/simulate.ts';
+import { AUTHORS_DT, oracleParams } from '../../shared/worlds.ts';
+
+const { values } = parseArgs({
+  options: { db: { type: 'string' }, id: { type: 'string' }, from: { type: 'string' }, to: { type: 'string' }, every: { type: 'string' }, oracle: { type: 'string' } },
+});
+const archive = Archive.open(values.db ?? 'data/upright.db');
+const creature = archive.getCreature(Number(values.id));
+if (!creature) throw new Error(`no creature ${values.id} in ${values.db}`);
+const run = archive.getRun(creature.runId);
+if (!run) throw new Error(`creature ${creature.id} names run ${creature.runId}, which is not in the archive`);
+archive.close();
+const bred = evaluationParamsFor(evolutionParamsSchema.parse(run.params), creature.generation);
+const params = fitnessExtensionsOn(bred).length ? withoutFitnessExtensions(bred) : bred;
+const from = Number(values.from ?? 0);
+const to = Number(values.to ?? Infinity);
+const every = Number(values.every ?? 10);
+if (!(from >= 0) || !(to > from) || !Number.isInteger(every) || every < 1) throw new Error('--from S --to S need 0 ≤ S < S, --every a whole number ≥ 1');
+const engine = await loadNodeEngine(params.sim.rapierBuild);
+
+type Row = { t: number; headY: number; headVy: number; penetration: number; stretch: number; ground: number[] };
+
+/** A box's lowest point below the ground (0 when above): its centre's height less its half-extent along world y. */
+function depth(y: number, q: readonly number[], half: readonly number[]): number {
+  const [x, yq, z, w] = q;
+  // world y of the box's local axes: the second row of the rotation matrix
+  const r = [2 * (x * yq + w * z), 1 - 2 * (x * x + z * z), 2 * (yq * z - w * x)];
+  return Math.max(0, -(y - (Math.abs(r[0]) * half[0] + Math.abs(r[1]) * half[1] + Math.abs(r[2]) * half[2])));
+}
+
+function rapierRows(): Row[] {
+  const sim = new Simulation(engine, creature!.genome, params);
+  const rows: Row[] = [];
+  const h = sim.headIndex * STATE_STRIDE;
+  try {
+    do {
+      const t = sim.simSeconds;
+      if (t < from - 1e-9 || t > to + 1e-9) continue;
+      rows.push({
+        t,
+        headY: sim.state[h + 1],
+        headVy: sim.state[h + 8],
+        penetration: sim.body.limbs.reduce((m, l, i) => Math.max(m, depth(sim.state[i * STATE_STRIDE + 1], sim.state.slice(i * STATE_STRIDE + 3, i * STATE_STRIDE + 7), l.half)), 0),
+        stretch: sim.jointError().separation,
+        ground: [...sim.touching.keys()].filter((i) => sim.touching[i]),
+      });
+    } while (sim.step());
+  } finally {
+    sim.dispose();
+  }
+  return rows;
+}
+
+function odeRows(): Row[] {
+  const p = oracleParams(params);
+  const phenotype = phenotypeOf(creature!.genome, p, engine.kernel);
+  const dir = mkdtempSync(join(tmpdir(), 'frames-'));
+  try {
+    writeFileSync(join(dir, 'p.json'), JSON.stringify(phenotype));
+    const args = (values.oracle ?? '').split(/\s+/).filter(Boolean);
+    execFileSync(ensureOracleBuilt(), [...args, '--trace', join(dir, 't.jsonl'), join(dir, 'p.json')], { stdio: ['ignore', 'ignore', 'inherit'] });
+    const half = phenotype.boxes.map((b) => b.size.map((s) => s / 2));
+    return readFileSync(join(dir, 't.jsonl'), 'utf8')
+      .trim()
+      .split('\n')
+      .map((l) => JSON.parse(l) as { step: number; touching: number[]; linvel: number[]; rotation: number[]; position: number[]; stretch: number[] })
+      .filter((f) => f.step * AUTHORS_DT >= from - 1e-9 && f.step * AUTHORS_DT <= to + 1e-9 && f.step % every === 0)
+      .map((f) => ({
+        t: f.step * AUTHORS_DT,
+        headY: f.position[3 * phenotype.head + 1],
+        headVy: f.linvel[3 * phenotype.head + 1],
+        penetration: half.reduce((m, hf, i) => Math.max(m, depth(f.position[3 * i + 1], f.rotation.slice(4 * i, 4 * i + 4), hf)), 0),
+        stretch: Math.max(...f.stretch),
+        ground: f.touching.flatMap((on, i) => (on ? [i] : [])),
+      }));
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+const ode = odeRows();
+const rapier = rapierRows();
+const at = (t: number) => rapier.reduce((best, r) => (Math.abs(r.t - t) < Math.abs(best.t - t) ? r : best), rapier[0]);
+const cell = (r: Row | undefined) =>
+  r ? `${r.headY.toFixed(3).padStart(7)} ${r.headVy.toFixed(2).padStart(6)} ${(r.penetration * 1000).toFixed(1).padStart(6)} ${(r.stretch * 1000).toFixed(1).padStart(6)} ${r.ground.join(',').padEnd(14)}` : ''.padEnd(46);
+console.log(`creature #${creature.id}, generation ${creature.generation}; Rapier dt ${params.sim.dt} s, ODE ${AUTHORS_DT} s${values.oracle ? ` (ode-oracle ${values.oracle})` : ''}`);
+console.log('heights m, speeds m/s, penetration and stretch mm, ground: box indices');
+console.log(`${'t'.padStart(7)} | ${'Rapier: head  vy   pen   stretch ground'.padEnd(46)} | ODE: head  vy   pen   stretch ground`);
+for (const o of ode) console.log(`${o.t.toFixed(3).padStart(7)} | ${cell(rapier.length ? at(o.t) : undefined)} | ${cell(o)}`);
