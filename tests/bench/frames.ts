@@ -47,8 +47,8 @@ const engine = await loadNodeEngine(params.sim.rapierBuild);
 type Row = { t: number; headY: number; headVy: number; penetration: number; stretch: number; ground: number[] };
 
 /** A box's lowest point below the ground (0 when above): its centre's height less its half-extent along world y. */
-function depth(y: number, q: readonly number[], half: readonly number[]): number {
-  const [x, yq, z, w] = q;
+function depth(y: number, q: ArrayLike<number>, half: ArrayLike<number>): number {
+  const x = q[0], yq = q[1], z = q[2], w = q[3];
   // world y of the box's local axes: the second row of the rotation matrix
   const r = [2 * (x * yq + w * z), 1 - 2 * (x * x + z * z), 2 * (yq * z - w * x)];
   return Math.max(0, -(y - (Math.abs(r[0]) * half[0] + Math.abs(r[1]) * half[1] + Math.abs(r[2]) * half[2])));
@@ -90,7 +90,7 @@ function odeRows(): Row[] {
       .trim()
       .split('\n')
       .map((l) => JSON.parse(l) as { step: number; touching: number[]; linvel: number[]; rotation: number[]; position: number[]; stretch: number[] })
-      .filter((f) => f.step * AUTHORS_DT >= from - 1e-9 && f.step * AUTHORS_DT <= to + 1e-9 && f.step % every === 0)
+      .filter((f) => f.step * AUTHORS_DT >= from - 1e-9 && f.step * AUTHORS_DT <= to + 1e-9)
       .map((f) => ({
         t: f.step * AUTHORS_DT,
         headY: f.position[3 * phenotype.head + 1],
@@ -112,4 +112,7 @@ const cell = (r: Row | undefined) =>
 console.log(`creature #${creature.id}, generation ${creature.generation}; Rapier dt ${params.sim.dt} s, ODE ${AUTHORS_DT} s${values.oracle ? ` (ode-oracle ${values.oracle})` : ''}`);
 console.log('heights m, speeds m/s, penetration and stretch mm, ground: box indices');
 console.log(`${'t'.padStart(7)} | ${'Rapier: head  vy   pen   stretch ground'.padEnd(46)} | ODE: head  vy   pen   stretch ground`);
-for (const o of ode) console.log(`${o.t.toFixed(3).padStart(7)} | ${cell(rapier.length ? at(o.t) : undefined)} | ${cell(o)}`);
+for (const o of ode.filter((r) => Math.round(r.t / AUTHORS_DT) % every === 0)) console.log(`${o.t.toFixed(3).padStart(7)} | ${cell(rapier.length ? at(o.t) : undefined)} | ${cell(o)}`);
+// over every frame of the window, not only the printed ones
+const most = (rows: Row[], k: 'penetration' | 'stretch') => (1000 * Math.max(0, ...rows.map((r) => r[k]))).toFixed(1);
+console.log(`over the window: deepest penetration ${most(rapier, 'penetration')} mm in Rapier, ${most(ode, 'penetration')} mm in ODE; largest hinge stretch ${most(rapier, 'stretch')} mm in Rapier, ${most(ode, 'stretch')} mm in ODE`);
