@@ -6,12 +6,13 @@
  * does not (docs/RESULTS.md, "Do the evolved creatures move the same in
  * ODE?"); times are simulated seconds from the start.
  *
- *   node --import tsx tests/bench/frames.ts --db DB --id N [--from S] [--to S] [--every K] [--oracle "ARGS"]
+ *   node --import tsx tests/bench/frames.ts --db DB --id N [--from S] [--to S] [--every K] [--oracle "ARGS"] [--set PATH=VALUE]...
  *
  * --every K: one row every K of the oracle's 1 ms frames (default 10); Rapier
  * rows are at its own step nearest those times. Both engines run without the
  * run's fitness rules (they do not change the physics, only when a run may
- * stop). --oracle passes options to ode-oracle, split at spaces.
+ * stop). --oracle passes options to ode-oracle, split at spaces; --set changes
+ * the run's parameters for Rapier (and for ODE where the phenotype carries them).
  */
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -22,13 +23,13 @@ import { loadNodeEngine } from '../../server/node-engine.ts';
 import { ensureOracleBuilt, fitnessExtensionsOn, withoutFitnessExtensions } from '../../server/oracle.ts';
 import { phenotypeOf } from '../../server/phenotype.ts';
 import { execFileSync } from 'node:child_process';
-import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
+import { applySettings, evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
 import { STATE_STRIDE } from '../../shared/kernel.ts';
 import { Simulation } from '../../shared/simulate.ts';
 import { AUTHORS_DT, oracleParams } from '../../shared/worlds.ts';
 
 const { values } = parseArgs({
-  options: { db: { type: 'string' }, id: { type: 'string' }, from: { type: 'string' }, to: { type: 'string' }, every: { type: 'string' }, oracle: { type: 'string' } },
+  options: { db: { type: 'string' }, id: { type: 'string' }, from: { type: 'string' }, to: { type: 'string' }, every: { type: 'string' }, oracle: { type: 'string' }, set: { type: 'string', multiple: true } },
 });
 const archive = Archive.open(values.db ?? 'data/upright.db');
 const creature = archive.getCreature(Number(values.id));
@@ -36,7 +37,7 @@ if (!creature) throw new Error(`no creature ${values.id} in ${values.db}`);
 const run = archive.getRun(creature.runId);
 if (!run) throw new Error(`creature ${creature.id} names run ${creature.runId}, which is not in the archive`);
 archive.close();
-const bred = evaluationParamsFor(evolutionParamsSchema.parse(run.params), creature.generation);
+const bred = evaluationParamsFor(applySettings(evolutionParamsSchema.parse(run.params), values.set ?? []), creature.generation);
 const params = fitnessExtensionsOn(bred).length ? withoutFitnessExtensions(bred) : bred;
 const from = Number(values.from ?? 0);
 const to = Number(values.to ?? Infinity);
@@ -109,7 +110,7 @@ const rapier = rapierRows();
 const at = (t: number) => rapier.reduce((best, r) => (Math.abs(r.t - t) < Math.abs(best.t - t) ? r : best), rapier[0]);
 const cell = (r: Row | undefined) =>
   r ? `${r.headY.toFixed(3).padStart(7)} ${r.headVy.toFixed(2).padStart(6)} ${(r.penetration * 1000).toFixed(1).padStart(6)} ${(r.stretch * 1000).toFixed(1).padStart(6)} ${r.ground.join(',').padEnd(14)}` : ''.padEnd(46);
-console.log(`creature #${creature.id}, generation ${creature.generation}; Rapier dt ${params.sim.dt} s, ODE ${AUTHORS_DT} s${values.oracle ? ` (ode-oracle ${values.oracle})` : ''}`);
+console.log(`creature #${creature.id}, generation ${creature.generation}; Rapier dt ${params.sim.dt} s${values.set?.length ? ` (${values.set.join(' ')})` : ''}, ODE ${AUTHORS_DT} s${values.oracle ? ` (ode-oracle ${values.oracle})` : ''}`);
 console.log('heights m, speeds m/s, penetration and stretch mm, ground: box indices');
 console.log(`${'t'.padStart(7)} | ${'Rapier: head  vy   pen   stretch ground'.padEnd(46)} | ODE: head  vy   pen   stretch ground`);
 for (const o of ode.filter((r) => Math.round(r.t / AUTHORS_DT) % every === 0)) console.log(`${o.t.toFixed(3).padStart(7)} | ${cell(rapier.length ? at(o.t) : undefined)} | ${cell(o)}`);
