@@ -141,6 +141,32 @@ describe.skipIf(unavailable !== null)('the ODE oracle', () => {
     }
   });
 
+  it("parts the hinges' CFM and ERP from the contacts': equal values change no bit, rigid hinges stretch less", async () => {
+    const [ph] = await randomPhenotypes(7, 1, authors());
+    const json = JSON.stringify(ph);
+    const run = (args: string[], trace: string) => runOracle(json, [...args, '--trace', join(tmp, trace)]);
+    const stretch = (trace: string) =>
+      Math.max(...readFileSync(join(tmp, trace), 'utf8').trim().split('\n').map((l) => Math.max(...(JSON.parse(l) as { stretch: number[] }).stretch)));
+    const byDefault = await run([], 'h-default.jsonl');
+    expect(await run(['--joint-cfm', '0.01', '--joint-erp', '0.015'], 'h-equal.jsonl')).toEqual(byDefault);
+    expect(readFileSync(join(tmp, 'h-equal.jsonl'), 'utf8')).toBe(readFileSync(join(tmp, 'h-default.jsonl'), 'utf8'));
+    const rigid = await run(['--joint-cfm', '1e-10', '--joint-erp', '0.2'], 'h-rigid.jsonl');
+    expect(rigid.flags).toEqual([]);
+    // ODE's authors' hinges are springs of 1500 N/m: loaded by a creature, they stretch millimetres;
+    // rigid ones (CFM 1e-10) a thousand times less
+    const soft = stretch('h-default.jsonl');
+    expect(soft).toBeGreaterThan(1e-3);
+    expect(stretch('h-rigid.jsonl')).toBeLessThan(soft / 100);
+    // each frame carries every box's position; the head's is the frame's head
+    const first = JSON.parse(readFileSync(join(tmp, 'h-default.jsonl'), 'utf8').split('\n')[0]) as { position: number[]; head: number[]; stretch: number[] };
+    expect(first.position).toHaveLength(3 * ph.boxes.length);
+    expect(first.position.slice(3 * ph.head, 3 * ph.head + 3)).toEqual(first.head);
+    expect(first.stretch[0]).toBe(0); // the root has no hinge
+    const bin = ensureOracleBuilt();
+    expect(spawnSync(bin, ['--joint-erp', '2', '-'], { input: json, encoding: 'utf8' }).stderr).toMatch(/--joint-erp must be in \[0, 1\]/);
+    expect(spawnSync(bin, ['--joint-cfm', '-1', '-'], { input: json, encoding: 'utf8' }).status).toBe(2);
+  });
+
   it('refuses fitness rules its C fitness does not implement, naming them', async () => {
     const kernel = await loadNodeKernel();
     const genome = randomGenome(Rng.from(7, 0), kernel, worldPriors('authors')).genome;
