@@ -26,6 +26,7 @@ import { execFileSync } from 'node:child_process';
 import { applySettings, evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
 import { STATE_STRIDE } from '../../shared/kernel.ts';
 import { Simulation } from '../../shared/simulate.ts';
+import { type Box, type Quat, type Vec3, boxBottom } from '../../shared/geometry.ts';
 import { AUTHORS_DT, oracleParams } from '../../shared/worlds.ts';
 
 const { values } = parseArgs({
@@ -47,13 +48,8 @@ const engine = await loadNodeEngine(params.sim.rapierBuild);
 
 type Row = { t: number; headY: number; headVy: number; penetration: number; stretch: number; ground: number[] };
 
-/** A box's lowest point below the ground (0 when above): its centre's height less its half-extent along world y. */
-function depth(y: number, q: ArrayLike<number>, half: ArrayLike<number>): number {
-  const x = q[0], yq = q[1], z = q[2], w = q[3];
-  // world y of the box's local axes: the second row of the rotation matrix
-  const r = [2 * (x * yq + w * z), 1 - 2 * (x * x + z * z), 2 * (yq * z - w * x)];
-  return Math.max(0, -(y - (Math.abs(r[0]) * half[0] + Math.abs(r[1]) * half[1] + Math.abs(r[2]) * half[2])));
-}
+/** How far a box reaches below the ground (0 when it is above). */
+const depth = (b: Box) => Math.max(0, -boxBottom(b));
 
 function rapierRows(): Row[] {
   const sim = new Simulation(engine, creature!.genome, params);
@@ -67,7 +63,7 @@ function rapierRows(): Row[] {
         t,
         headY: sim.state[h + 1],
         headVy: sim.state[h + 8],
-        penetration: sim.body.limbs.reduce((m, l, i) => Math.max(m, depth(sim.state[i * STATE_STRIDE + 1], sim.state.slice(i * STATE_STRIDE + 3, i * STATE_STRIDE + 7), l.half)), 0),
+        penetration: sim.body.limbs.reduce((m, _, i) => Math.max(m, depth(sim.box(i))), 0),
         stretch: sim.jointError().separation,
         ground: [...sim.touching.keys()].filter((i) => sim.touching[i]),
       });
@@ -86,7 +82,7 @@ function odeRows(): Row[] {
     writeFileSync(join(dir, 'p.json'), JSON.stringify(phenotype));
     const args = (values.oracle ?? '').split(/\s+/).filter(Boolean);
     execFileSync(ensureOracleBuilt(), [...args, '--trace', join(dir, 't.jsonl'), join(dir, 'p.json')], { stdio: ['ignore', 'ignore', 'inherit'] });
-    const half = phenotype.boxes.map((b) => b.size.map((s) => s / 2));
+    const half = phenotype.boxes.map((b) => b.size.map((s) => s / 2) as Vec3);
     return readFileSync(join(dir, 't.jsonl'), 'utf8')
       .trim()
       .split('\n')
@@ -96,7 +92,7 @@ function odeRows(): Row[] {
         t: f.step * AUTHORS_DT,
         headY: f.position[3 * phenotype.head + 1],
         headVy: f.linvel[3 * phenotype.head + 1],
-        penetration: half.reduce((m, hf, i) => Math.max(m, depth(f.position[3 * i + 1], f.rotation.slice(4 * i, 4 * i + 4), hf)), 0),
+        penetration: half.reduce((m, hf, i) => Math.max(m, depth({ center: f.position.slice(3 * i, 3 * i + 3) as Vec3, rotation: f.rotation.slice(4 * i, 4 * i + 4) as Quat, half: hf })), 0),
         stretch: Math.max(...f.stretch),
         ground: f.touching.flatMap((on, i) => (on ? [i] : [])),
       }));

@@ -23,13 +23,14 @@ import { phenotypeOf } from '../../server/phenotype.ts';
 import { oracleParams } from '../../shared/worlds.ts';
 import { openRunBests } from './run-bests.ts';
 
-const { archive, bests, json, flags, strings } = await openRunBests(['paper-fitness'], ['oracle']);
-const oracleArgs = (strings.oracle ?? '').split(/\s+/).filter(Boolean);
+const { archive, bests, json, options } = await openRunBests({ 'paper-fitness': { type: 'boolean' }, oracle: { type: 'string' } });
+const paperFitness = options['paper-fitness'] === true;
+const oracleArgs = ((options.oracle as string | undefined) ?? '').split(/\s+/).filter(Boolean);
 if (!json && oracleArgs.length) console.log(`ode-oracle ${oracleArgs.join(' ')}`);
 const kernel = await loadNodeKernel();
 const rows = [];
 for (const { creature: c, params: bred } of bests) {
-  const removed = flags['paper-fitness'] ? fitnessExtensionsOn(bred) : [];
+  const removed = paperFitness ? fitnessExtensionsOn(bred) : [];
   const params = oracleParams(removed.length ? withoutFitnessExtensions(bred) : bred);
   const [o] = await oracleEvaluate([c.genome], params, { kernel, concurrency: 1, args: oracleArgs });
   const start = phenotypeOf(c.genome, params, kernel);
@@ -60,6 +61,6 @@ for (const { creature: c, params: bred } of bests) {
     );
   }
 }
-if (!json && flags['paper-fitness']) console.log('(ODE scored by the printed fitness: the run\'s own rules are not in the oracle)');
+if (!json && paperFitness) console.log('(ODE scored by the printed fitness: the run\'s own rules are not in the oracle)');
 if (json) console.log(JSON.stringify(rows));
 archive.close();

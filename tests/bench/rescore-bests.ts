@@ -10,23 +10,15 @@
  * with the settings; then the medians of their ratios. With no --set it
  * scores each best as bred, which must give the archived score exactly.
  */
-import { parseArgs } from 'node:util';
-import { applySettings, evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
+import { applySettings, evaluationParamsFor } from '../../shared/evolution.ts';
 import { Simulation } from '../../shared/simulate.ts';
+import { scoreStats } from '../../server/stats.ts';
 import { openRunBests } from './run-bests.ts';
 
-const sets = parseArgs({ options: { set: { type: 'string', multiple: true } }, strict: false }).values.set as string[] | undefined;
-// run-bests reads the other options; --set is ours (parsed twice: run-bests would reject it otherwise)
-const { archive, engine, bests, json } = await openRunBests([], ['set']);
-const run = archive.getRun(bests[0]?.creature.runId ?? -1);
-if (!run) throw new Error('the run has no scored generation');
-const bred = evolutionParamsSchema.parse(run.params);
-const changed = applySettings(bred, sets ?? []);
-const med = (xs: number[]) => {
-  const s = [...xs].sort((a, b) => a - b);
-  const n = s.length;
-  return n % 2 ? s[(n - 1) / 2] : (s[n / 2 - 1] + s[n / 2]) / 2;
-};
+const { archive, engine, bests, params: bred, json, options } = await openRunBests({ set: { type: 'string', multiple: true } });
+const sets = (options.set as string[] | undefined) ?? [];
+const changed = applySettings(bred, sets);
+const med = (xs: number[]) => scoreStats(xs, 0).median;
 const rows = [];
 for (const { creature: c } of bests) {
   const r = new Simulation(engine, c.genome, evaluationParamsFor(changed, c.generation)).run();
@@ -38,7 +30,7 @@ for (const { creature: c } of bests) {
     );
 }
 const summary = {
-  settings: sets ?? [],
+  settings: sets,
   creatures: rows.length,
   medianDistanceRatio: med(rows.map((r) => r.distance / r.archivedDistance)),
   medianScoreRatio: med(rows.map((r) => r.fitness / r.archived)),
@@ -47,6 +39,6 @@ const summary = {
 if (json) console.log(JSON.stringify({ summary, rows }));
 else
   console.log(
-    `${sets?.join(' ') || 'as bred'}: ${summary.creatures} bests; median head displacement now over archived ${summary.medianDistanceRatio.toFixed(3)}, score ${summary.medianScoreRatio.toFixed(3)}; the archived score exactly: ${summary.identical}`,
+    `${sets.join(' ') || 'as bred'}: ${summary.creatures} bests; median head displacement now over archived ${summary.medianDistanceRatio.toFixed(3)}, score ${summary.medianScoreRatio.toFixed(3)}; the archived score exactly: ${summary.identical}`,
   );
 archive.close();

@@ -7,12 +7,11 @@ import { Archive } from '../../server/archive.ts';
 import { loadNodeEngine } from '../../server/node-engine.ts';
 import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
 
-/** Reads (with a boolean option of each name in flags, a string option of each in strings) `--db PATH --run ID [--from G] [--to G] [--every N] [--json]` from the command line and loads the run's engine (--from/--to/--every: only those generations, every Nth from G, so two processes can share a long run's census). */
-export async function openRunBests(flags: readonly string[] = [], strings: readonly string[] = []) {
-  const extra = {
-    ...Object.fromEntries(flags.map((f) => [f, { type: 'boolean' as const }])),
-    ...Object.fromEntries(strings.map((f) => [f, { type: 'string' as const }])),
-  };
+/** A bench's own options beside run-bests' (parseArgs's form): their values come back in `options`. */
+export type ExtraOptions = Record<string, { type: 'boolean' | 'string'; multiple?: boolean }>;
+
+/** Reads `--db PATH --run ID [--from G] [--to G] [--every N] [--json]` and the caller's own options from the command line and loads the run's engine (--from/--to/--every: only those generations, every Nth from G, so two processes can share a long run's census). */
+export async function openRunBests(extra: ExtraOptions = {}) {
   const { values } = parseArgs({ options: { db: { type: 'string' }, run: { type: 'string' }, json: { type: 'boolean' }, from: { type: 'string' }, to: { type: 'string' }, every: { type: 'string' }, ...extra } });
   const archive = Archive.open(values.db ?? 'data/upright.db');
   const runId = Number(values.run ?? 1);
@@ -32,7 +31,6 @@ export async function openRunBests(flags: readonly string[] = [], strings: reado
       const c = archive.getCreature(s.bestCreatureId!)!;
       return { creature: c, params: evaluationParamsFor(params, c.generation) };
     });
-  return { archive, engine, bests, json: values.json === true, flags: Object.fromEntries(flags.map((f) => [f, (values as Record<string, unknown>)[f] === true])),
-    strings: Object.fromEntries(strings.map((f) => [f, (values as Record<string, unknown>)[f] as string | undefined])),
-  };
+  const options = Object.fromEntries(Object.keys(extra).map((k) => [k, (values as Record<string, unknown>)[k]]));
+  return { archive, engine, bests, params, json: values.json === true, options };
 }
