@@ -10,10 +10,10 @@
  */
 import type { Engine } from '../shared/engine.ts';
 import type { Genome } from '../shared/genome.ts';
-import type { EvaluationParams, RapierBuild } from '../shared/params.ts';
+import type { EvaluationParams } from '../shared/params.ts';
 import { type EvaluationResult, type SimulationOptions, evaluate, unscoredResult } from '../shared/simulate.ts';
 import { WorldBatcher } from '../shared/world-batch.ts';
-import { loadNodeEngine } from './node-engine.ts';
+import { loadNodeEngineFor } from './node-engine.ts';
 
 /**
  * Creatures at once per Rapier world in a pool thread, chosen by measurement
@@ -73,20 +73,11 @@ export function failedResult(params: EvaluationParams, reason: string): Evaluati
   return unscoredResult(params, 'evaluation-error', [reason]);
 }
 
-/** Evaluates jobs one at a time in the calling thread, each in a world of its own, loading one engine per Rapier build on first use. */
+/** Evaluates jobs one at a time in the calling thread, each in a world of its own, loading one engine per Rapier build (and ODE) on first use. */
 export function localEvaluation(): (job: EvalJob) => Promise<EvaluationResult> {
-  const engines = engineCache();
-  return async ({ genome, params, options }) => evaluate(await engines(params.sim.rapierBuild), genome, params, options);
+  return async ({ genome, params, options }) => evaluate(await loadNodeEngineFor(params.sim), genome, params, options);
 }
 
-function engineCache(): (build: RapierBuild) => Promise<Engine> {
-  const engines = new Map<RapierBuild, Promise<Engine>>();
-  return (build) => {
-    let engine = engines.get(build);
-    if (!engine) engines.set(build, (engine = loadNodeEngine(build)));
-    return engine;
-  };
-}
 
 /**
  * What each pool thread runs: jobs come in one at a time and are evaluated
@@ -97,7 +88,6 @@ function engineCache(): (build: RapierBuild) => Promise<Engine> {
  * Errors are not caught: they end the thread (the pool retries its jobs).
  */
 export class BatchedEvaluation<T> {
-  private readonly engines = engineCache();
   private readonly batcher: WorldBatcher<T>;
   private scheduled = false;
 
@@ -111,7 +101,7 @@ export class BatchedEvaluation<T> {
 
   /** Queues a job; alone: in a world of its own (a retry, so that a creature that crashes its world cannot take others with it twice). */
   async add(tag: T, { genome, params, options }: EvalJob, alone = false): Promise<void> {
-    const engine = await this.engines(params.sim.rapierBuild);
+    const engine = await loadNodeEngineFor(params.sim);
     this.batcher.add(engine, { genome, params, options, tag }, alone);
     this.schedule();
   }

@@ -37,7 +37,7 @@ export const FITNESS_EXTENSIONS: readonly string[] = Object.entries(FITNESS_PARA
 
 export const ORACLE_DIR = fileURLToPath(new URL('../wasm/oracle/', import.meta.url));
 export const ORACLE_BINARY = join(ORACLE_DIR, 'build', 'ode-oracle');
-const SOURCES = ['ode-oracle.c', 'json.c', 'json.h', 'motor-probe.c', 'build.sh', '../kernel.c'].map((f) => join(ORACLE_DIR, f));
+const SOURCES = ['ode-oracle.c', 'json.c', 'json.h', 'motor-probe.c', 'build.sh', '../kernel.c', '../ode/world.c', '../ode/world.h'].map((f) => join(ORACLE_DIR, f));
 /** The machine is shared: never more oracle processes than this at once. */
 export const MAX_ORACLE_PROCESSES = 2;
 

@@ -8,6 +8,7 @@ import { z } from 'zod';
 import type { Archive, RunRecord } from './archive.ts';
 import { DomainError } from './errors.ts';
 import type { Evaluator } from './evaluator.ts';
+import { engineMissingFor } from './node-engine.ts';
 import { evolve, type Progress } from './evolve.ts';
 import type { Kernel } from '../shared/kernel.ts';
 import { type CreateRunRequest, MAX_RUN_CREATURES } from '../shared/api.ts';
@@ -82,6 +83,12 @@ export interface RunManagerOptions {
   maxActive?: number;
 }
 
+/** A run whose engine this machine lacks (ODE not built) would score every creature 0: refused, saying how to build it. */
+function checkEngine(params: EvolutionParams): void {
+  const missing = engineMissingFor(params.sim);
+  if (missing) throw new DomainError('conflict', missing, 'engine');
+}
+
 export class RunManager {
   private readonly active = new Map<number, Active>();
   private readonly logs = new Map<number, RunEvent[]>();
@@ -120,6 +127,7 @@ export class RunManager {
 
   create(req: CreateRunRequest): RunRecord {
     const params = paramsFromRequest(req);
+    checkEngine(params);
     this.checkCapacity();
     const run = this.archive.createRun({ preset: req.preset, seed: req.seed ?? 1, params });
     this.launch(run.id);
@@ -191,6 +199,7 @@ export class RunManager {
       }
     }
     if (this.active.has(runId)) return this.archive.getRun(runId)!;
+    checkEngine(run.params);
     this.checkCapacity();
     this.launch(runId);
     return this.archive.getRun(runId)!;

@@ -1,9 +1,11 @@
 /**
- * The two WASM engines of a simulation: a Rapier build and the C kernel.
- * Loading is platform-neutral; the caller passes the kernel's bytes.
+ * The WASM engines of a simulation: a Rapier build and the C kernel, and
+ * ODE (shared/ode.ts) when sim.engine is 'ode'. Loading is platform-neutral;
+ * the caller passes the modules' bytes.
  */
 import type { RapierBuild } from './params.ts';
 import { Kernel } from './kernel.ts';
+import { OdeEngine } from './ode.ts';
 
 export type Rapier = typeof import('@dimforge/rapier3d-compat');
 
@@ -40,9 +42,11 @@ export interface Engine {
   readonly build: RapierBuild;
   readonly rapier: Rapier;
   readonly kernel: Kernel;
+  /** ODE in WebAssembly: only when the engine was loaded with its bytes (a creature of sim.engine 'ode' needs it). */
+  readonly ode?: OdeEngine;
 }
 
-export async function loadEngine(build: RapierBuild, kernelBytes: BufferSource): Promise<Engine> {
-  const [rapier, kernel] = await Promise.all([loadRapier(build), Kernel.load(kernelBytes)]);
-  return { build, rapier, kernel };
+export async function loadEngine(build: RapierBuild, kernelBytes: BufferSource, odeBytes?: BufferSource): Promise<Engine> {
+  const [rapier, kernel, ode] = await Promise.all([loadRapier(build), Kernel.load(kernelBytes), odeBytes ? OdeEngine.load(odeBytes) : undefined]);
+  return ode ? { build, rapier, kernel, ode } : { build, rapier, kernel };
 }

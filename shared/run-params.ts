@@ -129,6 +129,8 @@ const sizeLimit = z.union([sideRange, z.tuple([sideRange, sideRange, sideRange])
 const sizeLimits = z.object(Object.fromEntries(LIMB_TYPES.map((t) => [t, sizeLimit])) as Record<LimbType, typeof sizeLimit>).strict();
 
 export const SIM_PARAMS = group({
+  // absent: Rapier, so that every run stored before ODE existed replays exactly
+  engine: oneOf(['rapier', 'ode'], { optional: true, source: 'choice', label: 'physics engine', help: "'rapier' (absent means this), or 'ode': ODE 0.16.2, the authors' engine, in WebAssembly (npm run build:ode), with the authors' CFM 0.01, ERP 0.015 and contact mu 1 N, and its own contacts saying which boxes touch the ground; an ODE creature has a world of its own" }),
   rapierBuild: oneOf(RAPIER_BUILDS, { default: 'simd-compat', source: 'choice', label: 'Rapier build', help: 'which Rapier WASM package simulates (identical in Node and the browser)' }),
   // the stability test of docs/PERFORMANCE.md
   dt: num({ above: 0, max: 0.05, default: 1 / 100, source: 'choice', label: 'timestep (s)', help: 'physics timestep' }),
@@ -310,6 +312,7 @@ export const API_FIELDS = [
   { field: 'baseSeconds', path: 'fitness.baseSeconds', section: 'simulation', cost: { max: 120 } },
   { field: 'dt', path: 'sim.dt', section: 'simulation', cost: { min: 1 / 1000 } },
   { field: 'maxMotorForce', path: 'sim.maxMotorForce', section: 'simulation' },
+  { field: 'engine', path: 'sim.engine', section: 'simulation' },
   { field: 'rapierBuild', path: 'sim.rapierBuild', section: 'simulation' },
   { field: 'fitnessVariant', path: 'fitness.variant', section: 'simulation' },
   { field: 'mustEndUpright', path: 'fitness.mustEndUpright', section: 'simulation' },

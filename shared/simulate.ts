@@ -1,13 +1,16 @@
 /**
- * One creature in a Rapier world: build, step, score. The same code runs
+ * One creature in a physics world: build, step, score. The same code runs
  * in a Node worker and in the browser's viewer; the viewer reads poses
  * between steps and never changes the world.
  *
- * The world is built by shared/world.ts (buildWorld(), addCreature());
- * Simulation steps, guards and scores one creature. A Simulation owns a world of its own (what evaluate()
- * and the browser use), or shares one with other creatures, kept apart by
- * collision groups (shared/world-batch.ts, as the Node evaluator runs them);
- * each creature's result is the same bits either way.
+ * Two engines (sim.engine): Rapier, whose world shared/world.ts builds
+ * (buildWorld(), addCreature()), and ODE, the authors' engine, in
+ * WebAssembly (shared/ode.ts). Simulation steps, guards and scores one
+ * creature through the CreaturePhysics seam below, whichever engine it is.
+ * A Rapier creature owns a world of its own (what evaluate() and the browser
+ * use), or shares one with other creatures, kept apart by collision groups
+ * (shared/world-batch.ts, as the Node evaluator runs them); each creature's
+ * result is the same bits either way. An ODE creature always has its own.
  *
  * A step: read every body's pose and velocities, check the blow-up guards,
  * score (after the settle), let the kernel run sensors, brain and actuators,
@@ -22,6 +25,7 @@ import { buildBrain } from './brain.ts';
 import { type FitnessResult, type Frame, type GaitFigures, type LimbMass, FitnessAccumulator } from './fitness.ts';
 import { type Controller, STATE_STRIDE } from './kernel.ts';
 import type { Engine, Rapier } from './engine.ts';
+import type { OdeWorld } from './ode.ts';
 import { type Box, type Quat, QUAT_IDENTITY, boxPenetrationAt, qconj, qmul, rotate } from './geometry.ts';
 import { type RapierWorld, type RevoluteJoint, type RigidBody, addCreature, buildWorld, limbMasses } from './world.ts';
 
@@ -84,6 +88,115 @@ export interface SharedPlace {
   readonly groups: number;
 }
 
+/**
+ * A creature's bodies in whichever engine: Simulation reads, drives and
+ * steps them through this alone.
+ */
+interface CreaturePhysics {
+  /**
+   * Writes the state now into state (STATE_STRIDE numbers per box). When the
+   * engine itself says which boxes touch the ground (ODE's contacts) it
+   * writes touching too and returns true; false: Simulation decides from
+   * each box's lowest point (sim.contactTolerance).
+   */
+  read(state: Float64Array, touching: Uint8Array): boolean;
+  /** Each hinge's motor target, out[i] for box i's hinge (out[0] unused), for the next step. */
+  drive(out: Float64Array): void;
+  /** One step of the creature's own world (a shared world is stepped by its owner). */
+  step(): void;
+  dispose(): void;
+}
+
+/** A creature in a Rapier world: straight to rapier.js's raw sets on the step path (the wrappers' scratch copies cost as much as the calls). */
+class RapierPhysics implements CreaturePhysics {
+  private readonly rawBodies: RawBodySet;
+  private readonly rawJoints: RawJointSet;
+  private readonly bodyHandles: Float64Array;
+  private readonly jointHandles: Float64Array;
+  private readonly revoluteAxis: number;
+  /** Views of the state, 4 per body (p, q, v, w), that Rapier writes into. */
+  private readonly stateViews: Float64Array[] = [];
+
+  constructor(
+    private readonly world: RapierWorld,
+    /** False when the world is shared: dispose() then disables this creature's bodies instead of freeing the world. */
+    private readonly ownsWorld: boolean,
+    private readonly bodies: readonly RigidBody[],
+    joints: readonly (RevoluteJoint | null)[],
+    state: Float64Array,
+    private readonly gain: number,
+  ) {
+    this.rawBodies = (world.bodies as unknown as { raw: RawBodySet }).raw;
+    this.rawJoints = (world.impulseJoints as unknown as { raw: RawJointSet }).raw;
+    this.bodyHandles = Float64Array.from(bodies, (b) => b.handle);
+    this.jointHandles = Float64Array.from(joints, (j) => (j ? j.handle : -1));
+    const hinge = joints.find((j) => j !== null);
+    this.revoluteAxis = hinge ? (hinge as unknown as { rawAxis(): number }).rawAxis() : 0;
+    for (let i = 0; i < bodies.length; i++) {
+      const o = i * STATE_STRIDE;
+      this.stateViews.push(state.subarray(o, o + 3), state.subarray(o + 3, o + 7), state.subarray(o + 7, o + 10), state.subarray(o + 10, o + 13));
+    }
+  }
+
+  read(): boolean {
+    // Rapier writes each body's f32 pose and velocities, element by element, straight into the state
+    const raw = this.rawBodies;
+    const views = this.stateViews;
+    for (let i = 0; i < this.bodyHandles.length; i++) {
+      const h = this.bodyHandles[i];
+      raw.rbTranslation(h, views[4 * i]);
+      raw.rbRotation(h, views[4 * i + 1]);
+      raw.rbLinvel(h, views[4 * i + 2]);
+      raw.rbAngvel(h, views[4 * i + 3]);
+    }
+    return false;
+  }
+
+  drive(out: Float64Array): void {
+    const raw = this.rawJoints;
+    const axis = this.revoluteAxis;
+    for (let i = 1; i < this.jointHandles.length; i++) raw.jointConfigureMotorVelocity(this.jointHandles[i], axis, out[i], this.gain);
+  }
+
+  step(): void {
+    this.world.step();
+  }
+
+  dispose(): void {
+    if (this.ownsWorld) this.world.free();
+    else for (const b of this.bodies) b.setEnabled(false);
+  }
+}
+
+/** A creature in an ODE world of its own (shared/ode.ts): ODE's own contacts say which boxes touch the ground. */
+class OdePhysics implements CreaturePhysics {
+  private targets: Float64Array | null = null;
+
+  constructor(
+    private readonly world: OdeWorld,
+    private readonly dt: number,
+  ) {}
+
+  read(state: Float64Array, touching: Uint8Array): boolean {
+    this.world.readState(state);
+    this.world.readTouching(touching);
+    return true;
+  }
+
+  drive(out: Float64Array): void {
+    this.targets = out;
+  }
+
+  step(): void {
+    // the motors hold their last targets; before the first drive(), 0 (as built)
+    this.world.advance(this.targets ?? new Float64Array(this.world.boxes), this.dt);
+  }
+
+  dispose(): void {
+    this.world.free();
+  }
+}
+
 export class InvalidBodyError extends Error {
   override name = 'InvalidBodyError';
   constructor(readonly problems: readonly QualityProblem[]) {
@@ -106,12 +219,7 @@ export class Simulation {
   flags: Flag[] = [];
   notes: string[] = [];
 
-  private readonly R: Rapier;
-  private readonly world: RapierWorld;
-  /** False when the world is shared: dispose() then disables this creature's bodies instead of freeing the world. */
-  private readonly ownsWorld: boolean;
-  private readonly bodies: readonly RigidBody[];
-  private readonly joints: readonly (RevoluteJoint | null)[];
+  private readonly physics: CreaturePhysics;
   private readonly controller: Controller;
   private readonly fitness: FitnessAccumulator;
   private readonly penetrationEvery: number;
@@ -128,14 +236,6 @@ export class Simulation {
   /** Each limb's lowest point now, and its bounding sphere's radius. */
   private readonly bottom: Float64Array;
   private readonly radius: Float64Array;
-  /** The step path's Rapier calls, straight to the raw sets (the wrappers' scratch copies cost as much as the calls). */
-  private readonly rawBodies: RawBodySet;
-  private readonly rawJoints: RawJointSet;
-  private readonly bodyHandles: Float64Array;
-  private readonly jointHandles: Float64Array;
-  private readonly revoluteAxis: number;
-  /** Views of `state`, 4 per body (p, q, v, w), that Rapier writes into. */
-  private readonly stateViews: Float64Array[];
   private disposed = false;
   private done = false;
   private earlyStopped = false;
@@ -145,9 +245,10 @@ export class Simulation {
 
   /**
    * Develops the genome and builds the creature: into a world of its own, or
-   * into place.world (shared with other creatures, kept apart by
-   * place.groups). Throws InvalidBodyError for a body that fails the quality
-   * checks, before anything is built.
+   * into place.world (a Rapier world shared with other creatures, kept apart
+   * by place.groups). Throws InvalidBodyError for a body that fails the
+   * quality checks, before anything is built, and an Error when sim.engine is
+   * 'ode' and the engine has no ODE module, or a shared place is asked of it.
    */
   constructor(
     engine: Engine,
@@ -159,7 +260,9 @@ export class Simulation {
     const { sim } = params;
     this.earlyStopSteps = options.earlyStopBelowSeconds === undefined ? Infinity : Math.max(1, Math.round(options.earlyStopBelowSeconds / sim.dt));
     this.earlyStopMinScore = options.earlyStopMinScore ?? Infinity;
-    this.R = engine.rapier;
+    const ode = sim.engine === 'ode';
+    if (ode && place) throw new Error('an ODE creature has a world of its own: it cannot share one');
+    if (ode && !engine.ode) throw new Error("sim.engine is 'ode' but this engine has no ODE module (build it: npm run build:ode)");
     this.body = develop(genome, engine.kernel);
     const problems = checkQuality(genome, this.body);
     if (problems.length) throw new InvalidBodyError(problems);
@@ -189,23 +292,17 @@ export class Simulation {
       accelScale: sim.accelScale,
     });
     try {
-      this.ownsWorld = !place;
-      this.world = place ? place.world : buildWorld(this.R, sim);
-      ({ bodies: this.bodies, joints: this.joints } = addCreature(this.R, this.world, this.body, this.masses, sim, place?.groups));
+      if (ode) {
+        const boxes = this.body.limbs.map((l, i) => ({ ...l, mass: this.masses[i].mass }));
+        this.physics = new OdePhysics(engine.ode!.world(sim, boxes), sim.dt);
+      } else {
+        const world = place ? place.world : buildWorld(engine.rapier, sim);
+        const { bodies, joints } = addCreature(engine.rapier, world, this.body, this.masses, sim, place?.groups);
+        this.physics = new RapierPhysics(world, !place, bodies, joints, this.state, sim.motorGain);
+      }
     } catch (e) {
       this.controller.dispose();
       throw e;
-    }
-    this.rawBodies = (this.world.bodies as unknown as { raw: RawBodySet }).raw;
-    this.rawJoints = (this.world.impulseJoints as unknown as { raw: RawJointSet }).raw;
-    this.bodyHandles = Float64Array.from(this.bodies, (b) => b.handle);
-    this.jointHandles = Float64Array.from(this.joints, (j) => (j ? j.handle : -1));
-    const hinge = this.joints.find((j) => j !== null);
-    this.revoluteAxis = hinge ? (hinge as unknown as { rawAxis(): number }).rawAxis() : 0;
-    this.stateViews = [];
-    for (let i = 0; i < n; i++) {
-      const o = i * STATE_STRIDE;
-      this.stateViews.push(this.state.subarray(o, o + 3), this.state.subarray(o + 3, o + 7), this.state.subarray(o + 7, o + 10), this.state.subarray(o + 10, o + 13));
     }
     this.readState();
   }
@@ -230,17 +327,10 @@ export class Simulation {
 
   private readState(): void {
     const s = this.state;
-    const raw = this.rawBodies;
-    const views = this.stateViews;
     const tol = this.params.sim.contactTolerance;
     const limbs = this.body.limbs;
-    for (let i = 0; i < this.bodyHandles.length; i++) {
-      // Rapier writes each body's f32 pose and velocities, element by element, straight into `state`
-      const h = this.bodyHandles[i];
-      raw.rbTranslation(h, views[4 * i]);
-      raw.rbRotation(h, views[4 * i + 1]);
-      raw.rbLinvel(h, views[4 * i + 2]);
-      raw.rbAngvel(h, views[4 * i + 3]);
+    const engineTouching = this.physics.read(s, this.touching);
+    for (let i = 0; i < limbs.length; i++) {
       const o = i * STATE_STRIDE;
       const i3 = i * 3, i4 = i * 4;
       this.linvel[i3] = s[o + 7];
@@ -261,7 +351,7 @@ export class Simulation {
       const r2 = 2 * (qy * qz - qx * qw);
       const bottom = s[o + 1] - (Math.abs(r0) * hf[0] + Math.abs(r1) * hf[1] + Math.abs(r2) * hf[2]);
       this.bottom[i] = bottom;
-      this.touching[i] = bottom <= tol ? 1 : 0;
+      if (!engineTouching) this.touching[i] = bottom <= tol ? 1 : 0;
     }
     const h = this.headIndex * STATE_STRIDE;
     this.head[0] = s[h];
@@ -293,7 +383,7 @@ export class Simulation {
     const { maxLinearSpeed, maxAngularSpeed } = this.params.sim;
     const maxV2 = maxLinearSpeed * maxLinearSpeed;
     const maxW2 = maxAngularSpeed * maxAngularSpeed;
-    for (let i = 0; i < this.bodies.length; i++) {
+    for (let i = 0; i < this.body.limbs.length; i++) {
       const o = i * STATE_STRIDE;
       for (let k = 0; k < STATE_STRIDE; k++) {
         if (!Number.isFinite(s[o + k])) {
@@ -393,7 +483,7 @@ export class Simulation {
   /** Advances one physics step. Returns false once the evaluation is over. */
   step(): boolean {
     if (!this.beforePhysics()) return false;
-    this.world.step();
+    this.physics.step();
     this.afterPhysics();
     return true;
   }
@@ -433,11 +523,7 @@ export class Simulation {
     }
     this.controller.input.set(this.state);
     this.controller.step();
-    const out = this.controller.output;
-    const gain = this.params.sim.motorGain;
-    const raw = this.rawJoints;
-    const axis = this.revoluteAxis;
-    for (let i = 1; i < this.jointHandles.length; i++) raw.jointConfigureMotorVelocity(this.jointHandles[i], axis, out[i], gain);
+    this.physics.drive(this.controller.output);
     return true;
   }
 
@@ -492,8 +578,7 @@ export class Simulation {
     if (this.disposed) return;
     this.disposed = true;
     this.controller.dispose();
-    if (this.ownsWorld) this.world.free();
-    else for (const b of this.bodies) b.setEnabled(false);
+    this.physics.dispose();
   }
 }
 

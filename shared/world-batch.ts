@@ -16,7 +16,9 @@
  * one ends, so disabled bodies do not pile up.
  *
  * Only creatures with equal SimParams share a world (the world's gravity,
- * timestep, solver and ground come from them).
+ * timestep, solver and ground come from them). ODE creatures never share
+ * one: their slots step each creature's own world, so the batcher's
+ * scheduling serves them unchanged.
  */
 import type { Engine } from './engine.ts';
 import type { Genome } from './genome.ts';
@@ -62,9 +64,9 @@ interface Occupant<T> {
   shared: number;
 }
 
-/** One Rapier world and the creatures in it. */
+/** One Rapier world and the creatures in it; for ODE creatures (sim.engine 'ode'), slots whose creatures each step a world of their own. */
 class SharedWorld<T> {
-  readonly world: RapierWorld;
+  readonly world: RapierWorld | null;
   readonly slots: (Occupant<T> | null)[];
   /** Creatures taken so far. */
   taken = 0;
@@ -79,7 +81,7 @@ class SharedWorld<T> {
     readonly capacity: number,
     readonly lifetime: number,
   ) {
-    this.world = buildWorld(engine.rapier, params.sim, GROUND_GROUPS);
+    this.world = params.sim.engine === 'ode' ? null : buildWorld(engine.rapier, params.sim, GROUND_GROUPS);
     this.slots = Array.from({ length: capacity }, () => null);
   }
 
@@ -95,7 +97,8 @@ class SharedWorld<T> {
     this.taken++;
     let sim: Simulation;
     try {
-      sim = new Simulation(this.engine, job.genome, job.params, job.options, { world: this.world, groups: slotGroups(slot) });
+      const place = this.world ? { world: this.world, groups: slotGroups(slot) } : undefined;
+      sim = new Simulation(this.engine, job.genome, job.params, job.options, place);
     } catch (e) {
       return unsimulatedResult(job.params, e);
     }
@@ -108,11 +111,12 @@ class SharedWorld<T> {
   /** One step of every creature; those that end are reported, and their bodies disabled. */
   step(onResult: BatchResultHandler<T>): void {
     const slots = this.slots;
+    const own = !this.world;
     let stepping = 0;
     for (let s = 0; s < slots.length; s++) {
       const o = slots[s];
       if (!o) continue;
-      if (o.sim.beforePhysics()) {
+      if (own ? o.sim.step() : o.sim.beforePhysics()) {
         stepping++;
         continue;
       }
@@ -123,14 +127,15 @@ class SharedWorld<T> {
       onResult(o.tag, result, { shared: o.shared, joinedAt: o.joinedAt });
     }
     if (!stepping) return;
-    this.world.step();
     this.steps++;
+    if (own) return;
+    this.world!.step();
     for (let s = 0; s < slots.length; s++) slots[s]?.sim.afterPhysics();
   }
 
   free(): void {
     for (const o of this.slots) o?.sim.dispose();
-    this.world.free();
+    this.world?.free();
   }
 }
 

@@ -60,7 +60,7 @@ function next(): void {
 async function make(id: number): Promise<{ film: Film; framing: Framing }> {
   const c = await apiRequest(creatureSchema, `creatures/${id}`);
   const evaluation = c.evaluation as EvaluationParams;
-  const engine = await loadBrowserEngine(evaluation.sim.rapierBuild);
+  const engine = await loadBrowserEngine(evaluation.sim);
   const f = await filmCreature(engine, c.genome as Genome, evaluation);
   return { film: f, framing: frameFilm(f, PICTURE_W, PICTURE_H) };
 }

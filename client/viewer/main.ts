@@ -131,7 +131,7 @@ async function main(): Promise<void> {
 
   let engine;
   try {
-    engine = await loadBrowserEngine(src.evaluation.sim.rapierBuild);
+    engine = await loadBrowserEngine(src.evaluation.sim);
   } catch (e) {
     throw new ViewerError(`cannot load the simulation engine: ${(e as Error).message}`);
   }

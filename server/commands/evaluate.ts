@@ -4,7 +4,7 @@ import { DEFAULT_SIM_PARAMS, RAPIER_BUILDS, type RapierBuild } from '../../share
 import { boundsOf, formatInterval, numberSchema } from '../../shared/run-params.ts';
 import { evaluate } from '../../shared/simulate.ts';
 import { worldEvaluationParams } from '../../shared/worlds.ts';
-import { loadNodeEngine } from '../node-engine.ts';
+import { loadNodeEngineFor } from '../node-engine.ts';
 import { UsageError, command, intOption, readInput, worldOption } from './common.ts';
 
 export default command({
@@ -48,7 +48,7 @@ export default command({
       }
     });
     const params = worldEvaluationParams(world, { sim, generation });
-    const engine = await loadNodeEngine(build);
+    const engine = await loadNodeEngineFor(params.sim);
     const results = genomes.map((g) => evaluate(engine, g, params));
     const invalid = results.findIndex((r) => r.flags.includes('invalid-body'));
     process.stdout.write(JSON.stringify(many ? results : results[0]) + '\n');

@@ -1,6 +1,7 @@
 /** `upright evolve`: breed a new run. */
 import { SEED_RANGE, boundsOf } from '../../shared/run-params.ts';
-import { command, intOption, openEvaluator, redisOption, runParamsOption, runWithPool, withArchive, workersOption } from './common.ts';
+import { UsageError, command, intOption, openEvaluator, redisOption, runParamsOption, runWithPool, withArchive, workersOption } from './common.ts';
+import { engineMissingFor } from '../node-engine.ts';
 
 export default command({
   name: 'evolve',
@@ -32,6 +33,8 @@ export default command({
     const seed = intOption(values.seed, 'seed', 1, SEED_RANGE.min, SEED_RANGE.max);
     const workers = workersOption(values.workers);
     const { preset, world, params } = runParamsOption(values, overrides);
+    const missing = engineMissingFor(params.sim);
+    if (missing) throw new UsageError(missing);
     await withArchive(values.db, async (archive) => {
       // The evaluator first: a run is created only once something can evaluate it (an unreachable
       // Redis must not leave a run "running" that a later serve would evolve on its own pool).

@@ -1,6 +1,6 @@
 /** `upright trace`: an archived creature simulated again, its gait over time. */
 import { applySettings, evaluationParamsFor } from '../../shared/evolution.ts';
-import { loadNodeEngine } from '../node-engine.ts';
+import { loadNodeEngineFor } from '../node-engine.ts';
 import { UsageError, command, idArgument, parametersOption, withArchive } from './common.ts';
 
 export default command({
@@ -32,7 +32,7 @@ export default command({
       const runParams = archive.getRun(c.runId)!.params;
       const params = evaluationParamsFor(settings.length ? parametersOption(() => applySettings(runParams, settings)) : runParams, c.generation);
       const { traceCreature, formatTrace } = await import('../trace.ts');
-      const trace = traceCreature(await loadNodeEngine(params.sim.rapierBuild), c.genome, params, every);
+      const trace = traceCreature(await loadNodeEngineFor(params.sim), c.genome, params, every);
       // a what-if is not a replay: its score is expected to differ from the archive's
       const replayed = settings.length
         ? `with ${settings.join(', ')} it scores ${trace.result.fitness} (a what-if: not the archived score)`

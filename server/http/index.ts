@@ -14,6 +14,7 @@ import { noStore } from './middleware/no-store.ts';
 import { securityHeaders } from './middleware/security-headers.ts';
 import { stateChangeGuard } from './middleware/state-change-guard.ts';
 import { creatureRoutes } from './routes/creatures.ts';
+import { engineRoutes } from './routes/engines.ts';
 import { eventRoutes } from './routes/events.ts';
 import { genealogyRoutes } from './routes/genealogy.ts';
 import { healthRoutes } from './routes/health.ts';
@@ -22,7 +23,7 @@ import { runRoutes } from './routes/runs.ts';
 export type { ApiContext } from './endpoint.ts';
 
 /** Every endpoint under /api, as declared by its router (docs/api.md documents exactly these: tests/api-docs.test.ts). */
-export const API_ENDPOINTS: readonly Endpoint[] = [...healthRoutes, ...runRoutes, ...creatureRoutes, ...genealogyRoutes, ...eventRoutes];
+export const API_ENDPOINTS: readonly Endpoint[] = [...healthRoutes, ...runRoutes, ...creatureRoutes, ...genealogyRoutes, ...eventRoutes, ...engineRoutes];
 
 export interface AppOptions {
   readonly ctx: ApiContext;

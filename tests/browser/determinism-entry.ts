@@ -22,8 +22,8 @@ export interface ParamsOverrides {
 export interface DeterminismApi {
   /** Evaluates each genome (given as bit-exact JSON of Genome[]); returns bit-exact JSON of EvaluationResult[]. */
   runEvaluations(kernelUrl: string, build: RapierBuild, genomesExactJson: string, paramsOverrides: ParamsOverrides): Promise<string>;
-  /** Evaluates each {genome, params} (bit-exact JSON, params whole as a run would give them); returns bit-exact JSON of EvaluationResult[]. */
-  runJobs(kernelUrl: string, jobsExactJson: string): Promise<string>;
+  /** Evaluates each {genome, params} (bit-exact JSON, params whole as a run would give them); returns bit-exact JSON of EvaluationResult[]. odeUrl: ODE's module, for jobs of sim.engine 'ode'. */
+  runJobs(kernelUrl: string, jobsExactJson: string, odeUrl?: string): Promise<string>;
   /** randomGenome(Rng.from(...keys, i), kernel) for i < count; returns bit-exact JSON of {genome, tries}[]. */
   generateGenomes(kernelUrl: string, keys: number[], count: number): Promise<string>;
   userAgent(): string;
@@ -37,6 +37,7 @@ declare global {
 }
 
 const kernels = new Map<string, Promise<ArrayBuffer>>();
+/** A module's bytes, fetched once per URL. */
 function kernelBytes(url: string): Promise<ArrayBuffer> {
   let p = kernels.get(url);
   if (!p) {
@@ -49,9 +50,9 @@ function kernelBytes(url: string): Promise<ArrayBuffer> {
   return p;
 }
 
-async function engineFor(kernelUrl: string, build: RapierBuild): Promise<Engine> {
-  // A fresh kernel instance per call, as in Node's loadNodeEngine; the Rapier module is cached by build.
-  return loadEngine(build, await kernelBytes(kernelUrl));
+async function engineFor(kernelUrl: string, build: RapierBuild, odeUrl?: string): Promise<Engine> {
+  // A fresh kernel (and ODE) instance per call; the Rapier module is cached by build.
+  return loadEngine(build, await kernelBytes(kernelUrl), odeUrl ? await kernelBytes(odeUrl) : undefined);
 }
 
 const api: DeterminismApi = {
@@ -64,10 +65,12 @@ const api: DeterminismApi = {
     const genomes = fromExactJson<Genome[]>(genomesExactJson);
     return toExactJson(genomes.map((g) => evaluate(engine, g, params)));
   },
-  async runJobs(kernelUrl, jobsExactJson) {
+  async runJobs(kernelUrl, jobsExactJson, odeUrl) {
     const jobs = fromExactJson<{ genome: Genome; params: EvaluationParams }[]>(jobsExactJson);
     const results = [];
-    for (const { genome, params } of jobs) results.push(evaluate(await engineFor(kernelUrl, params.sim.rapierBuild), genome, params));
+    for (const { genome, params } of jobs) {
+      results.push(evaluate(await engineFor(kernelUrl, params.sim.rapierBuild, params.sim.engine === 'ode' ? odeUrl : undefined), genome, params));
+    }
     return toExactJson(results);
   },
   async generateGenomes(kernelUrl, keys, count) {

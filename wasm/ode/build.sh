@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Builds ODE 0.16.2, the authors' engine, for WebAssembly with emscripten, and
-# the oracle (../oracle/ode-oracle.c, json.c and ../kernel.c) linked against it
-# as a Node program: the feasibility step towards ODE as an evolution engine
-# (docs/oracle.md, "ODE in WebAssembly"). ODE's source is Debian's tarball of
+# Builds ODE 0.16.2, the authors' engine, for WebAssembly with emscripten:
+# the engine module of shared/ode.ts (engine.c over world.c), which evolves,
+# archives and replays runs of sim.engine 'ode' in Node and the browser, and
+# the oracle (../oracle/ode-oracle.c, json.c, world.c and ../kernel.c) linked
+# against it as a Node program (docs/oracle.md, "ODE as the engine"). ODE's source is Debian's tarball of
 # the same release as libode-dev, fetched from the Debian archive and checked
 # against its SHA-256; nothing of it is kept in the repository.
 # Needs emcc, emcmake (emscripten), cmake and curl. Output, gitignored:
-#   wasm/ode/build/lib/ (ODE's build), build/ode-oracle.cjs (+ ode-oracle.wasm)
+#   wasm/ode/build/lib/ (ODE's build), build/ode-engine.wasm, build/ode-oracle.cjs (+ ode-oracle.wasm)
+# ODE_ORACLE_WASM=0 builds the engine only.
 # Run the oracle with: node --no-experimental-fetch wasm/ode/build/ode-oracle.cjs [options] FILE
 # (emscripten 3.1.6's loader tries fetch() on a file path under Node 20 otherwise).
 set -euo pipefail
@@ -41,13 +43,24 @@ if [ ! -f "$lib/libode.a" ]; then
 fi
 # -ffp-contract=off as every other build of the kernel (wasm/build.sh, ../oracle/build.sh)
 flags=(-O2 -std=c11 -D_DEFAULT_SOURCE -ffp-contract=off -DdIDEDOUBLE -I "$lib/include" -I "$src/include")
+compile() { # FILE: its object in $lib, rebuilt when the source is newer
+  local o="$lib/$(basename "$1" .c).o"
+  [ "$o" -nt "$1" ] && [ "$o" -nt "$here/world.h" ] || emcc "${flags[@]}" -c "$1" -o "$o"
+  echo "$o"
+}
+# the engine (shared/ode.ts): a standalone module, no JavaScript glue, the same bytes for Node and the browser;
+# its only imports are env.ode_fatal (ODE's error handler; the host throws) and four WASI calls nothing makes
+exports=_owx_params,_owx_boxes,_owx_max_boxes,_owx_error,_owx_create,_owx_state,_owx_vel,_owx_touching,_owx_advance,_owx_messages,_owx_contact_points,_owx_stretch,_owx_destroy
+em++ -O2 "$(compile "$here/engine.c")" "$(compile "$here/world.c")" "$lib/libode.a" --no-entry -sSTANDALONE_WASM=1 \
+  -sEXPORTED_FUNCTIONS="$exports" -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0 -sERROR_ON_UNDEFINED_SYMBOLS=0 \
+  -o "$out/ode-engine.part.wasm" 2> >(grep -v "undefined symbol: ode_fatal" >&2)
+mv "$out/ode-engine.part.wasm" "$out/ode-engine.wasm"
+echo "built $out/ode-engine.wasm ($(wc -c <"$out/ode-engine.wasm") bytes)" >&2
+[ "${ODE_ORACLE_WASM:-1}" = 0 ] && exit 0
+# the oracle as a Node program (tests/bench/ode-wasm.ts): linked at -O0, the objects being optimised already,
+# since -O2's JavaScript pass needs acorn, which Debian's emscripten lacks
 objs=()
-for f in "$here/../oracle/ode-oracle.c" "$here/../oracle/json.c" "$here/../kernel.c"; do
-  o="$lib/$(basename "$f" .c).o"
-  emcc "${flags[@]}" -c "$f" -o "$o"
-  objs+=("$o")
-done
-# linked at -O0: the objects are optimised already, and -O2's JavaScript pass needs acorn, which Debian's emscripten lacks
+for f in "$here/../oracle/ode-oracle.c" "$here/../oracle/json.c" "$here/world.c" "$here/../kernel.c"; do objs+=("$(compile "$f")"); done
 emcc -O0 -o "$out/ode-oracle.js" "${objs[@]}" "$lib/libode.a" -sENVIRONMENT=node -sNODERAWFS=1 -sALLOW_MEMORY_GROWTH=1 -sEXIT_RUNTIME=1 -lm
 # emscripten writes CommonJS; the project's package.json makes .js a module
 mv "$out/ode-oracle.js" "$out/ode-oracle.cjs"

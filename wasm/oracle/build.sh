@@ -12,6 +12,6 @@ pkg-config --exists ode 2>/dev/null || { echo "oracle: ODE not found by pkg-conf
 mkdir -p "$out"
 # -ffp-contract=off: no fused multiply-add, as the wasm kernel is built (wasm/build.sh)
 flags=(-O2 -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -ffp-contract=off)
-"$cc" "${flags[@]}" -o "$out/ode-oracle" "$here/ode-oracle.c" "$here/json.c" "$here/../kernel.c" $(pkg-config --cflags --libs ode) -lm
+"$cc" "${flags[@]}" -o "$out/ode-oracle" "$here/ode-oracle.c" "$here/json.c" "$here/../ode/world.c" "$here/../kernel.c" $(pkg-config --cflags --libs ode) -lm
 "$cc" "${flags[@]}" -o "$out/motor-probe" "$here/motor-probe.c" $(pkg-config --cflags --libs ode) -lm
 echo "built $out/ode-oracle and $out/motor-probe" >&2

@@ -14,6 +14,7 @@
  * so nothing is converted except the quaternion order (ODE's is w, x, y, z).
  */
 #include <ode/ode.h>
+#include "../ode/world.h"
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -44,9 +45,9 @@ int32_t k_configure(int32_t id, int32_t n_limbs, int32_t n_neurons, int32_t n_co
                     int32_t proprioception, int32_t updates_per_step, double accel_scale);
 int32_t k_step(int32_t id);
 
-#define STRIDE 13 /* per limb in the kernel's `in`: p xyz, q xyzw, v xyz, w xyz */
-#define MAX_BOXES 32
-#define MAX_CONTACTS 64
+#define STRIDE OW_STRIDE /* per limb in the kernel's `in`: p xyz, q xyzw, v xyz, w xyz */
+#define MAX_BOXES OW_MAX_BOXES
+#define MAX_CONTACTS OW_MAX_CONTACTS
 
 /* ---- errors ---- */
 static void die(int code, const char *fmt, ...) {
@@ -59,23 +60,9 @@ static void die(int code, const char *fmt, ...) {
   exit(code);
 }
 
-static void ode_error(int num, const char *msg, va_list ap) {
-  fprintf(stderr, "ode-oracle: ODE error %d: ", num);
-  vfprintf(stderr, msg, ap);
-  fputc('\n', stderr);
+static void ode_fatal(const char *message) {
+  fprintf(stderr, "ode-oracle: %s\n", message);
   exit(3);
-}
-
-/* ODE's warnings ("LCP internal error" and the like) do not stop a step: count them. */
-static int ode_messages = 0;
-static char first_message[160] = "";
-static void ode_message(int num, const char *msg, va_list ap) {
-  if (ode_messages++ == 0) {
-    vsnprintf(first_message, sizeof first_message, msg, ap);
-    for (char *c = first_message; *c; c++)
-      if (*c == '"' || *c == '\\' || (unsigned char)*c < 0x20) *c = ' '; /* it goes into a JSON string */
-  }
-  (void)num;
 }
 
 /* ---- reading the phenotype: every missing or mistyped field is exit 2 ---- */
@@ -212,15 +199,6 @@ static int32_t make_controller(const Creature *c) {
   return id;
 }
 
-/* q v q* for q = x, y, z, w (shared/geometry.ts's rotate). */
-static void rotate(const double *q, const double *v, double *r) {
-  double x = q[0], y = q[1], z = q[2], w = q[3];
-  double tx = 2 * (y * v[2] - z * v[1]), ty = 2 * (z * v[0] - x * v[2]), tz = 2 * (x * v[1] - y * v[0]);
-  r[0] = v[0] + w * tx + (y * tz - z * ty);
-  r[1] = v[1] + w * ty + (z * tx - x * tz);
-  r[2] = v[2] + w * tz + (x * ty - y * tx);
-}
-
 /* ---- the fitness, both variants (MODEL §5; §1b for the code's) ---- */
 typedef struct {
   double dmg_paper[MAX_BOXES], dmg_code[MAX_BOXES];
@@ -344,52 +322,6 @@ static double total_damage(const Creature *c, const double *dmg) {
   return sum * c->scale;
 }
 
-/* ---- the world ---- */
-typedef struct {
-  dWorldID world;
-  dSpaceID space;
-  dJointGroupID contacts;
-  dGeomID ground;
-  dBodyID body[MAX_BOXES];
-  dJointID hinge[MAX_BOXES];
-  int max_contacts, pyramid, soft_contacts;
-  double mu, contact_cfm, contact_erp;
-  int touching[MAX_BOXES];
-  long contact_count;
-} World;
-
-static void near_callback(void *data, dGeomID g1, dGeomID g2) {
-  World *W = data;
-  dBodyID b1 = dGeomGetBody(g1), b2 = dGeomGetBody(g2);
-  /* [code] a limb does not collide with the limb it is jointed to */
-  if (b1 && b2 && dAreConnectedExcluding(b1, b2, dJointTypeContact)) return;
-  dContactGeom geoms[MAX_CONTACTS];
-  int n = dCollide(g1, g2, W->max_contacts, geoms, sizeof(dContactGeom));
-  for (int k = 0; k < n; k++) {
-    dContact contact;
-    memset(&contact, 0, sizeof contact);
-    /* [code] mode 0: no bounce, no soft ERP/CFM (the world's apply), and mu is a force limit per
-       contact and direction, not a ratio to the normal force; --friction-pyramid makes it one */
-    contact.surface.mode = W->pyramid ? dContactApprox1 : 0;
-    contact.surface.mu = W->mu;
-    /* with --joint-cfm/--joint-erp the world's values are the hinges'; the contacts keep --cfm/--erp */
-    if (W->soft_contacts) {
-      contact.surface.mode |= dContactSoftCFM | dContactSoftERP;
-      contact.surface.soft_cfm = W->contact_cfm;
-      contact.surface.soft_erp = W->contact_erp;
-    }
-    contact.geom = geoms[k];
-    dJointID j = dJointCreateContact(W->world, W->contacts, &contact);
-    dJointAttach(j, b1, b2);
-  }
-  W->contact_count += n;
-  /* touching = this body has a ground contact joint this step (the only contacts that score damage) */
-  if (n > 0 && (g1 == W->ground || g2 == W->ground)) {
-    dBodyID b = g1 == W->ground ? b2 : b1;
-    if (b) W->touching[(int)(intptr_t)dBodyGetData(b)] = 1;
-  }
-}
-
 typedef struct {
   int max_contacts, pyramid, guards;
   double cfm, erp, fudge, fmax_override, mu_override, motor_cfm, joint_cfm, joint_erp;
@@ -484,26 +416,19 @@ static void print_array(FILE *f, const double *a, int n) {
 
 /* each box's centre, and how far each hinge's two anchors are apart (ODE's soft hinges stretch;
    0 for the root, which has no hinge) */
-static void trace_bodies(FILE *f, const Creature *c, const World *W) {
-  double pos[3 * MAX_BOXES], stretch[MAX_BOXES];
-  for (int l = 0; l < c->n; l++) {
-    const dReal *p = dBodyGetPosition(W->body[l]);
-    for (int k = 0; k < 3; k++) pos[3 * l + k] = p[k];
-    stretch[l] = 0;
-    if (l > 0) {
-      dVector3 a1, a2;
-      dJointGetHingeAnchor(W->hinge[l], a1);
-      dJointGetHingeAnchor2(W->hinge[l], a2);
-      stretch[l] = sqrt((a1[0] - a2[0]) * (a1[0] - a2[0]) + (a1[1] - a2[1]) * (a1[1] - a2[1]) + (a1[2] - a2[2]) * (a1[2] - a2[2]));
-    }
-  }
+static void trace_bodies(FILE *f, const Creature *c, const OwWorld *W) {
+  double pos[3 * MAX_BOXES], stretch[MAX_BOXES], state[STRIDE * MAX_BOXES];
+  ow_read(W, state);
+  for (int l = 0; l < c->n; l++)
+    for (int k = 0; k < 3; k++) pos[3 * l + k] = state[STRIDE * l + k];
+  ow_stretch(W, stretch);
   fputs(",\"position\":", f);
   print_array(f, pos, 3 * c->n);
   fputs(",\"stretch\":", f);
   print_array(f, stretch, c->n);
 }
 
-static void trace_frame(FILE *f, int step, const Creature *c, const Frame *fr, const World *W) {
+static void trace_frame(FILE *f, int step, const Creature *c, const Frame *fr, const OwWorld *W) {
   fprintf(f, "{\"step\":%d,\"touching\":[", step);
   for (int l = 0; l < c->n; l++) fprintf(f, l ? ",%d" : "%d", fr->touching[l]);
   fputs("],\"linvel\":", f);
@@ -533,63 +458,37 @@ int main(int argc, char **argv) {
   free(text);
   double fmax = opt.fmax_override >= 0 ? opt.fmax_override : c.fmax;
 
-  dInitODE();
-  dSetErrorHandler(ode_error);
-  dSetDebugHandler(ode_error);
-  dSetMessageHandler(ode_message);
-  static World W;
-  W.world = dWorldCreate();
-  W.space = dSimpleSpaceCreate(0);
-  W.contacts = dJointGroupCreate(0);
-  W.max_contacts = opt.max_contacts;
-  W.pyramid = opt.pyramid;
+  ow_init(ode_fatal);
+  OwParams wp = ow_default_params();
+  wp.gravity = c.gravity;
+  wp.cfm = opt.cfm;
+  wp.erp = opt.erp;
+  wp.joint_cfm = opt.joint_cfm;
+  wp.joint_erp = opt.joint_erp;
+  wp.motor_cfm = opt.motor_cfm;
   /* [code] mu 1, whatever sim.friction says: that is Rapier's Coulomb coefficient, which a calibrated
      world sets to mimic this force limit (shared/worlds.ts), not ODE's mu */
-  W.mu = opt.mu_override >= 0 ? opt.mu_override : 1;
-  dWorldSetGravity(W.world, 0, -c.gravity, 0);
-  /* mode 0 contacts and the hinges take the world's CFM and ERP; --joint-cfm/--joint-erp part them */
-  W.soft_contacts = opt.joint_cfm >= 0 || opt.joint_erp >= 0;
-  W.contact_cfm = opt.cfm;
-  W.contact_erp = opt.erp;
-  dWorldSetCFM(W.world, opt.joint_cfm >= 0 ? opt.joint_cfm : opt.cfm);
-  dWorldSetERP(W.world, opt.joint_erp >= 0 ? opt.joint_erp : opt.erp);
-  W.ground = dCreatePlane(W.space, 0, 1, 0, 0);
-
+  wp.mu = opt.mu_override >= 0 ? opt.mu_override : 1;
+  wp.fudge = opt.fudge;
+  wp.fmax = fmax;
+  wp.drop = c.drop;
+  wp.max_contacts = opt.max_contacts;
+  wp.pyramid = opt.pyramid;
+  static OwBox boxes[MAX_BOXES];
   for (int i = 0; i < c.n; i++) {
-    Box *b = &c.box[i];
-    dBodyID body = dBodyCreate(W.world);
-    /* [code] lifted so that the lowest point is dropHeight (1 cm) above the ground */
-    dBodySetPosition(body, b->pos[0], b->pos[1] + c.drop, b->pos[2]);
-    dQuaternion q = {b->rot[3], b->rot[0], b->rot[1], b->rot[2]};
-    dBodySetQuaternion(body, q);
-    dMass m;
-    dMassSetBoxTotal(&m, b->mass, b->size[0], b->size[1], b->size[2]);
-    dBodySetMass(body, &m);
-    dBodySetData(body, (void *)(intptr_t)i);
-    dGeomID g = dCreateBox(W.space, b->size[0], b->size[1], b->size[2]);
-    dGeomSetBody(g, body);
-    W.body[i] = body;
+    const Box *b = &c.box[i];
+    OwBox *o = &boxes[i];
+    memcpy(o->size, b->size, sizeof o->size);
+    o->mass = b->mass;
+    memcpy(o->pos, b->pos, sizeof o->pos);
+    memcpy(o->rot, b->rot, sizeof o->rot);
+    memcpy(o->anchor_child, b->anchor_child, sizeof o->anchor_child);
+    memcpy(o->axis, b->axis, sizeof o->axis);
+    memcpy(o->limits, b->limits, sizeof o->limits);
+    o->parent = b->parent;
   }
-  for (int i = 1; i < c.n; i++) {
-    Box *b = &c.box[i];
-    dJointID j = dJointCreateHinge(W.world, 0);
-    /* child first: ODE's hinge angle and motor velocity are body 1's turn relative to body 2 about the
-       axis, which is Rapier's (frame 2 relative to frame 1) with the parent as Rapier's body 1 */
-    dJointAttach(j, W.body[i], W.body[b->parent]);
-    double a[3], ax[3];
-    rotate(b->rot, b->anchor_child, a);
-    rotate(b->rot, b->axis, ax);
-    dJointSetHingeAnchor(j, b->pos[0] + a[0], b->pos[1] + c.drop + a[1], b->pos[2] + a[2]);
-    dJointSetHingeAxis(j, ax[0], ax[1], ax[2]);
-    dJointSetHingeParam(j, dParamLoStop, b->limits[0]);
-    dJointSetHingeParam(j, dParamHiStop, b->limits[1]);
-    dJointSetHingeParam(j, dParamFudgeFactor, opt.fudge);
-    /* dParamCFM (the motor row) starts at the world CFM, which --joint-cfm may have changed */
-    dJointSetHingeParam(j, dParamCFM, opt.motor_cfm >= 0 ? opt.motor_cfm : opt.cfm);
-    dJointSetHingeParam(j, dParamVel, 0);
-    dJointSetHingeParam(j, dParamFMax, fmax / 10); /* [code] MAXFORCE at construction; every actuation sets F_max */
-    W.hinge[i] = j;
-  }
+  OwWorld *W = ow_create(&wp, c.n, boxes);
+  if (!W) die(2, "bad phenotype: %s", ow_create_error());
 
   FILE *trace = 0;
   if (opt.trace && !(trace = fopen(opt.trace, "w"))) die(2, "cannot write %s", opt.trace);
@@ -603,15 +502,11 @@ int main(int argc, char **argv) {
   for (;;) {
     /* the state after `step` physics steps, as the kernel and the fitness read it */
     int finite = 1;
+    ow_read(W, in);
     for (int l = 0; l < c.n; l++) {
-      const dReal *p = dBodyGetPosition(W.body[l]), *q = dBodyGetQuaternion(W.body[l]);
-      const dReal *v = dBodyGetLinearVel(W.body[l]), *w = dBodyGetAngularVel(W.body[l]);
-      double *s = in + l * STRIDE;
-      double st[STRIDE] = {p[0], p[1], p[2], q[1], q[2], q[3], q[0], v[0], v[1], v[2], w[0], w[1], w[2]};
-      for (int k = 0; k < STRIDE; k++) {
-        s[k] = st[k];
+      const double *st = in + l * STRIDE;
+      for (int k = 0; k < STRIDE; k++)
         if (!isfinite(st[k])) finite = 0;
-      }
       memcpy(fr.v + 3 * l, st + 7, sizeof(double) * 3);
       memcpy(fr.w + 3 * l, st + 10, sizeof(double) * 3);
       memcpy(fr.q + 4 * l, st + 3, sizeof(double) * 4);
@@ -629,20 +524,15 @@ int main(int argc, char **argv) {
     if (flag) break;
     memcpy(fr.head, in + c.head * STRIDE, sizeof(double) * 3);
     /* contacts of this state: they act in the next step and say which boxes touch now */
-    memset(W.touching, 0, sizeof W.touching);
-    dJointGroupEmpty(W.contacts);
-    dSpaceCollide(W.space, &W, near_callback);
-    memcpy(fr.touching, W.touching, sizeof fr.touching);
+    ow_collide(W);
+    memcpy(fr.touching, ow_touching(W), sizeof fr.touching);
     if (step == c.settle) fit_prime(&fit, &c, &fr);
     else if (step > c.settle) fit_step(&fit, &c, &fr);
-    if (trace && step >= c.settle) trace_frame(trace, step, &c, &fr, &W);
+    if (trace && step >= c.settle) trace_frame(trace, step, &c, &fr, W);
     if (step >= c.steps) break;
     k_step(kid);
-    for (int l = 1; l < c.n; l++) {
-      dJointSetHingeParam(W.hinge[l], dParamVel, out[l]);
-      dJointSetHingeParam(W.hinge[l], dParamFMax, fmax);
-    }
-    if (!dWorldStep(W.world, c.dt)) die(3, "dWorldStep failed (out of memory)");
+    ow_drive(W, out);
+    if (!ow_step(W, c.dt)) die(3, "dWorldStep failed (out of memory)");
     step++;
   }
   if (trace) fclose(trace);
@@ -663,12 +553,10 @@ int main(int argc, char **argv) {
   print_array(stdout, in + c.head * STRIDE, 3);
   printf(",\"flags\":[%s%s%s],\"notes\":[%s%s%s],\"limbs\":%d,\"contacts\":%d,\"contactPoints\":%ld,\"odeMessages\":%d,\"firstOdeMessage\":\"%s\"}\n",
          flag ? "\"" : "", flag ? flag : "", flag ? "\"" : "", flag ? "\"" : "", flag ? note : "", flag ? "\"" : "", c.n,
-         opt.max_contacts, W.contact_count, ode_messages, first_message);
+         opt.max_contacts, ow_contact_points(W), ow_messages(W), ow_first_message(W));
 
   k_destroy(kid);
-  dJointGroupDestroy(W.contacts);
-  dSpaceDestroy(W.space);
-  dWorldDestroy(W.world);
+  ow_destroy(W);
   dCloseODE();
   return 0;
 }

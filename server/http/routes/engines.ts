@@ -1,0 +1,17 @@
+/** GET /api/engines/ode.wasm: ODE's WebAssembly engine, for the browser to replay ODE creatures with the workers' bytes. */
+import { readFile } from 'node:fs/promises';
+import { ODE_ENGINE_PATH, odeEngineMissing } from '../../node-engine.ts';
+import type { Endpoint } from '../endpoint.ts';
+import { HttpError } from '../errors.ts';
+
+export const engineRoutes: readonly Endpoint[] = [
+  {
+    method: 'GET',
+    path: '/engines/ode.wasm',
+    handle: async (_ctx, _req, res) => {
+      const missing = odeEngineMissing();
+      if (missing) throw new HttpError(404, missing);
+      res.type('application/wasm').send(await readFile(ODE_ENGINE_PATH));
+    },
+  },
+];

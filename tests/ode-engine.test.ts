@@ -1,0 +1,190 @@
+/**
+ * ODE as the evolution engine (sim.engine 'ode': shared/ode.ts over
+ * wasm/ode/engine.c and world.c, docs/oracle.md "ODE as the engine"):
+ *
+ * - it builds (wasm/ode/build.sh, on first use; minutes the first time);
+ * - a creature scores, to the bit, what the WebAssembly oracle scores it
+ *   (ode-oracle.c's own C fitness over the same world.c and ODE build): the
+ *   TypeScript fitness, guards and kernel read ODE as the oracle does;
+ * - its bits do not depend on what ran before it, nor on the batcher;
+ * - a run evolves in ODE through the CLI, archives, and every archived
+ *   creature replays its score exactly;
+ * - headless Chromium replays ODE creatures bit for bit as Node scores them;
+ * - without the module, an ODE creature is a clear error, not a Rapier score.
+ *
+ * Skipped, saying why, only when emscripten, cmake or curl are missing;
+ * .ci/run installs them.
+ */
+import { spawnSync } from 'node:child_process';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import type { Browser } from 'playwright-core';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { Archive } from '../server/archive.ts';
+import { loadNodeEngine, loadNodeEngineFor, readKernelBytes, readOdeBytes } from '../server/node-engine.ts';
+import { ODE_ORACLE_WASM, ensureOdeEngineBuilt, odeBuildUnavailable } from '../server/ode-build.ts';
+import { phenotypeOf } from '../server/phenotype.ts';
+import type { OracleOutput } from '../server/oracle.ts';
+import type { Engine } from '../shared/engine.ts';
+import { evaluationParamsFor, evolutionParamsSchema } from '../shared/evolution.ts';
+import type { Genome } from '../shared/genome.ts';
+import type { EvaluationParams } from '../shared/params.ts';
+import { randomGenome } from '../shared/random-genome.ts';
+import { Rng } from '../shared/rng.ts';
+import { type EvaluationResult, evaluate } from '../shared/simulate.ts';
+import { evaluateBatched } from '../shared/world-batch.ts';
+import { worldEvaluationParams, worldPriors } from '../shared/worlds.ts';
+import { type Canonical, canonicalize, toExactJson } from './helpers/canonical.ts';
+import { bundleForBrowser, chromiumAvailable, collectPageErrors, launchChromium, serveStatic } from './helpers/browser.ts';
+import { builtClient } from './helpers/client-build.ts';
+import { launchWebGLChromium, viewerState } from './helpers/viewer-browser.ts';
+import { startArchiveServer } from './helpers/viewer-server.ts';
+
+const unavailable = odeBuildUnavailable();
+if (unavailable) console.warn(`tests/ode-engine.test.ts skipped: ${unavailable}`);
+const BIN = fileURLToPath(new URL('../bin/upright', import.meta.url));
+const ENTRY = fileURLToPath(new URL('./browser/determinism-entry.ts', import.meta.url));
+const tmp = mkdtempSync(join(tmpdir(), 'upright-ode-'));
+afterAll(() => rmSync(tmp, { recursive: true, force: true }));
+
+/** The authors' world in ODE, evaluations shortened to keep the suite quick. */
+const odeParams = (seconds: number, fitness: Partial<EvaluationParams['fitness']> = {}, generation = 0): EvaluationParams =>
+  worldEvaluationParams('authors', { sim: { engine: 'ode' }, fitness: { baseSeconds: seconds, ...fitness }, generation });
+
+function population(engine: Engine, seed: number, count: number): Genome[] {
+  return Array.from({ length: count }, (_, i) => randomGenome(Rng.from(seed, i), engine.kernel, worldPriors('authors')).genome);
+}
+
+function wasmOracle(genome: Genome, params: EvaluationParams, engine: Engine): OracleOutput {
+  const r = spawnSync('node', ['--no-experimental-fetch', ODE_ORACLE_WASM, '-'], { input: JSON.stringify(phenotypeOf(genome, params, engine.kernel)), encoding: 'utf8' });
+  if (r.status !== 0) throw new Error(`the WebAssembly oracle exited ${r.status}: ${r.stderr}`);
+  return JSON.parse(r.stdout) as OracleOutput;
+}
+
+describe.skipIf(unavailable)('ODE as the evolution engine', () => {
+  let engine: Engine;
+  let genomes: Genome[];
+  /** The ODE run the CLI evolves: its archive, and its best creature. */
+  let evolved: { db: string; runId: number; best: { id: number; fitness: number } } | undefined;
+
+  beforeAll(async () => {
+    ensureOdeEngineBuilt();
+    engine = await loadNodeEngineFor(odeParams(1).sim);
+    genomes = population(engine, 31, 8);
+  }, 45 * 60_000);
+
+  it('scores every creature to the bit as the WebAssembly oracle does, in both fitness variants', () => {
+    const compared: string[] = [];
+    for (const [variant, count] of [['paper', 6], ['authors-code', 3]] as const) {
+      const params = odeParams(2, { variant });
+      for (const [i, g] of genomes.slice(0, count).entries()) {
+        const r = evaluate(engine, g, params);
+        const o = wasmOracle(g, params, engine);
+        const want = variant === 'paper' ? o.paper : o.authorsCode;
+        expect(r.flags, `${variant} creature ${i}: ${r.notes.join('; ')}`).toEqual(o.flags);
+        expect(r.steps, `${variant} creature ${i}: steps`).toBe(o.steps);
+        expect(toExactJson({ fitness: r.fitness, area: r.area, damage: r.damage, damageByLimb: r.damageByLimb }), `${variant} creature ${i}`).toBe(
+          toExactJson({ fitness: want.fitness, area: want.area, damage: want.damage, damageByLimb: want.damageByLimb }),
+        );
+        compared.push(`${variant} ${i}: ${r.fitness}`);
+      }
+    }
+    // real simulations: whole evaluations, and scores that differ from one another
+    expect(new Set(compared.map((c) => c.split(': ')[1])).size).toBeGreaterThan(5);
+  });
+
+  it('gives the same bits whatever ran before it, and batched as alone', () => {
+    const params = odeParams(1);
+    const first = genomes.map((g) => evaluate(engine, g, params));
+    const again = [...genomes].reverse().map((g) => evaluate(engine, g, params)).reverse();
+    expect(toExactJson(again)).toBe(toExactJson(first));
+    const { results, info } = evaluateBatched(engine, genomes.map((genome) => ({ genome, params })), { perWorld: 3 });
+    expect(toExactJson(results)).toBe(toExactJson(first));
+    expect(Math.max(...info.map((x) => x.shared)), 'the batcher ran several ODE creatures at once').toBe(3);
+    expect(first.filter((r) => r.steps === 1000).length, 'whole evaluations').toBeGreaterThanOrEqual(6);
+  });
+
+  it('evolves a run in ODE through the CLI, and every archived creature replays its score exactly', async () => {
+    const db = join(tmp, 'ode-run.db');
+    const args = ['evolve', '--preset', 'paper-b', '--world', 'authors', '--population', '6', '--generations', '1', '--elite', '1', '--seed', '3', '--workers', '2', '--db', db];
+    const sets = ['sim.engine=ode', 'fitness.baseSeconds=0.5', 'minScore=null'];
+    const r = spawnSync(BIN, [...args, ...sets.flatMap((s) => ['--set', s])], { encoding: 'utf8', timeout: 10 * 60_000 });
+    expect(r.status, r.stderr).toBe(0);
+    const archive = Archive.open(db);
+    try {
+      const run = archive.listRuns()[0];
+      const params = evolutionParamsSchema.parse(run.params);
+      expect(params.sim.engine).toBe('ode');
+      const creatures = archive.queryCreatures(run.id);
+      expect(creatures.length).toBe(12);
+      const replayed = creatures.map((c) => evaluate(engine, c.genome, evaluationParamsFor(params, c.generation)).fitness);
+      expect(replayed).toEqual(creatures.map((c) => c.fitness));
+      expect(creatures.some((c) => c.fitness !== 0), 'some creature scored').toBe(true);
+      const best = creatures.reduce((a, b) => (b.fitness > a.fitness ? b : a));
+      evolved = { db, runId: run.id, best: { id: best.id, fitness: best.fitness } };
+    } finally {
+      archive.close();
+    }
+  }, 15 * 60_000);
+
+  it('replays ODE creatures in headless Chromium bit for bit as Node scores them', async () => {
+    expect(chromiumAvailable(), 'Chromium (apt-get install chromium)').toBe(true);
+    const params = odeParams(1);
+    const node: EvaluationResult[] = genomes.slice(0, 4).map((g) => evaluate(engine, g, params));
+    const [bundle, browser] = await Promise.all([bundleForBrowser(ENTRY), launchChromium()]);
+    const server = await serveStatic({
+      '/index.html': { type: 'text/html; charset=utf-8', body: '<!doctype html><meta charset="utf-8"><script type="module" src="/app.js"></script>' },
+      '/app.js': { type: 'text/javascript; charset=utf-8', body: bundle },
+      '/kernel.wasm': { type: 'application/wasm', body: readKernelBytes() },
+      '/ode-engine.wasm': { type: 'application/wasm', body: readOdeBytes() },
+    });
+    let b: Browser | undefined = browser;
+    try {
+      const page = await browser.newPage();
+      const errors = collectPageErrors(page);
+      await page.goto(`${server.url}/`);
+      await page.waitForFunction(() => typeof window.determinism?.runJobs === 'function', undefined, { timeout: 30_000 });
+      const jobs = toExactJson(genomes.slice(0, 4).map((genome) => ({ genome, params })));
+      const json = await page
+        .evaluate(([k, j, o]) => window.determinism!.runJobs(k, j, o), [`${server.url}/kernel.wasm`, jobs, `${server.url}/ode-engine.wasm`] as const)
+        .catch((e: Error) => {
+          throw new Error(`${e.message}\n${errors.join('\n')}`);
+        });
+      expect(JSON.parse(json) as Canonical).toEqual(node.map((r) => canonicalize(r)));
+    } finally {
+      await b?.close();
+      b = undefined;
+      await server.close();
+    }
+  }, 120_000);
+
+  it("the viewer replays the run's best ODE creature at /c/RUN/ID to `verified`", async () => {
+    expect(evolved, 'the CLI run above').toBeDefined();
+    const { db, runId, best } = evolved!;
+    const [server, browser] = await Promise.all([startArchiveServer({ db, clientDir: await builtClient() }), launchWebGLChromium()]);
+    try {
+      const page = await browser.newPage();
+      const errors = collectPageErrors(page);
+      await page.goto(`${server.url}/c/${runId}/${best.id}`);
+      expect(await viewerState(page), `${await page.evaluate(() => window.__viewer?.error)}\n${errors.join('\n')}`).toBe('ready');
+      const finished = await page.evaluate(() => window.__viewer!.finish());
+      expect(finished.status).toBe('verified');
+      expect(await page.getByTestId('replay-score').textContent()).toBe(String(best.fitness));
+    } finally {
+      await browser.close();
+      await server.close();
+    }
+  }, 180_000);
+
+  it('without the ODE module an ODE creature is a clear error, never a Rapier score', async () => {
+    const rapierOnly = await loadNodeEngine(engine.build);
+    expect(rapierOnly.ode).toBeUndefined();
+    const r = evaluate(rapierOnly, genomes[0], odeParams(1));
+    expect(r.flags).toEqual(['evaluation-error']);
+    expect(r.notes.join(' ')).toMatch(/npm run build:ode/);
+    expect(r.fitness).toBe(0);
+    expect(() => engine.ode!.world(odeParams(1).sim, [])).toThrow(/1 to 32 boxes/);
+  });
+});
