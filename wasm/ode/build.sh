@@ -7,7 +7,7 @@
 # the same release as libode-dev, fetched from the Debian archive and checked
 # against its SHA-256; nothing of it is kept in the repository.
 # Needs emcc, emcmake (emscripten), cmake and curl. Output, gitignored:
-#   wasm/ode/build/lib/ (ODE's build), build/ode-engine.wasm, build/ode-oracle.cjs (+ ode-oracle.wasm)
+#   wasm/ode/build/lib-simd/ (ODE's build), build/ode-engine.wasm, build/ode-oracle.cjs (+ ode-oracle.wasm)
 # ODE_ORACLE_WASM=0 builds the engine only.
 # Run the oracle with: node --no-experimental-fetch wasm/ode/build/ode-oracle.cjs [options] FILE
 # (emscripten 3.1.6's loader tries fetch() on a file path under Node 20 otherwise).
@@ -29,11 +29,14 @@ fi
 echo "$sha256  $out/$tarball" | sha256sum -c --quiet - || { echo "ode-wasm: $tarball does not match its SHA-256; delete it and rerun" >&2; exit 1; }
 src="$out/ode-$version"
 [ -d "$src" ] || tar xzf "$out/$tarball" -C "$out"
-lib="$out/lib"
+# WebAssembly's 128-bit SIMD (every browser since 2021, Node 16 on): ODE's step 12% faster, and the same bits
+# (the vectorised operations are the same IEEE operations in the same order: tests/bench/ode-engine.ts --vs)
+simd=-msimd128
+lib="$out/lib-simd"
 if [ ! -f "$lib/libode.a" ]; then
   mkdir -p "$lib"
   # double precision, as Debian's libode; no trimesh, threads, demos or tests: boxes on a plane need none
-  (cd "$lib" && emcmake cmake "$src" -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=OFF -DODE_DOUBLE_PRECISION=ON \
+  (cd "$lib" && CFLAGS="$simd" CXXFLAGS="$simd" emcmake cmake "$src" -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=OFF -DODE_DOUBLE_PRECISION=ON \
     -DODE_WITH_DEMOS=OFF -DODE_WITH_TESTS=OFF -DODE_WITH_OPCODE=OFF -DODE_NO_THREADING_INTF=ON \
     -DODE_NO_BUILTIN_THREADING_IMPL=ON >cmake.log)
   # ODE's generated config.h knows no WebAssembly platform (Linux's definitions serve) and takes
@@ -42,7 +45,7 @@ if [ ! -f "$lib/libode.a" ]; then
   (cd "$lib" && emmake make -j"$(nproc)" >make.log)
 fi
 # -ffp-contract=off as every other build of the kernel (wasm/build.sh, ../oracle/build.sh)
-flags=(-O2 -std=c11 -D_DEFAULT_SOURCE -ffp-contract=off -DdIDEDOUBLE -I "$lib/include" -I "$src/include")
+flags=(-O2 "$simd" -std=c11 -D_DEFAULT_SOURCE -ffp-contract=off -DdIDEDOUBLE -I "$lib/include" -I "$src/include")
 compile() { # FILE: its object in $lib, rebuilt when the source is newer
   local o="$lib/$(basename "$1" .c).o"
   [ "$o" -nt "$1" ] && [ "$o" -nt "$here/world.h" ] || emcc "${flags[@]}" -c "$1" -o "$o"
@@ -51,7 +54,7 @@ compile() { # FILE: its object in $lib, rebuilt when the source is newer
 # the engine (shared/ode.ts): a standalone module, no JavaScript glue, the same bytes for Node and the browser;
 # its only imports are env.ode_fatal (ODE's error handler; the host throws) and four WASI calls nothing makes
 exports=_owx_params,_owx_boxes,_owx_max_boxes,_owx_error,_owx_create,_owx_state,_owx_vel,_owx_touching,_owx_advance,_owx_messages,_owx_contact_points,_owx_stretch,_owx_destroy
-em++ -O2 "$(compile "$here/engine.c")" "$(compile "$here/world.c")" "$lib/libode.a" --no-entry -sSTANDALONE_WASM=1 \
+em++ -O2 "$simd" "$(compile "$here/engine.c")" "$(compile "$here/world.c")" "$lib/libode.a" --no-entry -sSTANDALONE_WASM=1 \
   -sEXPORTED_FUNCTIONS="$exports" -sALLOW_MEMORY_GROWTH=1 -sFILESYSTEM=0 -sERROR_ON_UNDEFINED_SYMBOLS=0 \
   -o "$out/ode-engine.part.wasm" 2> >(grep -v "undefined symbol: ode_fatal" >&2)
 mv "$out/ode-engine.part.wasm" "$out/ode-engine.wasm"
