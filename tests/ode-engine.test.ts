@@ -51,10 +51,10 @@ afterAll(() => rmSync(tmp, { recursive: true, force: true }));
 
 /** The authors' world in ODE, evaluations shortened to keep the suite quick. */
 const odeParams = (seconds: number, fitness: Partial<EvaluationParams['fitness']> = {}, generation = 0): EvaluationParams =>
-  worldEvaluationParams('authors', { sim: { engine: 'ode' }, fitness: { baseSeconds: seconds, ...fitness }, generation });
+  worldEvaluationParams('authors-ode', { fitness: { baseSeconds: seconds, ...fitness }, generation });
 
 function population(engine: Engine, seed: number, count: number): Genome[] {
-  return Array.from({ length: count }, (_, i) => randomGenome(Rng.from(seed, i), engine.kernel, worldPriors('authors')).genome);
+  return Array.from({ length: count }, (_, i) => randomGenome(Rng.from(seed, i), engine.kernel, worldPriors('authors-ode')).genome);
 }
 
 function wasmOracle(genome: Genome, params: EvaluationParams, engine: Engine): OracleOutput {
@@ -108,8 +108,8 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
 
   it('evolves a run in ODE through the CLI, and every archived creature replays its score exactly', async () => {
     const db = join(tmp, 'ode-run.db');
-    const args = ['evolve', '--preset', 'paper-b', '--world', 'authors', '--population', '6', '--generations', '1', '--elite', '1', '--seed', '3', '--workers', '2', '--db', db];
-    const sets = ['sim.engine=ode', 'fitness.baseSeconds=0.5', 'minScore=null'];
+    const args = ['evolve', '--preset', 'paper-b', '--world', 'authors-ode', '--population', '6', '--generations', '1', '--elite', '1', '--seed', '3', '--workers', '2', '--db', db];
+    const sets = ['fitness.baseSeconds=0.5', 'minScore=null'];
     const r = spawnSync(BIN, [...args, ...sets.flatMap((s) => ['--set', s])], { encoding: 'utf8', timeout: 10 * 60_000 });
     expect(r.status, r.stderr).toBe(0);
     const archive = Archive.open(db);
@@ -117,6 +117,7 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
       const run = archive.listRuns()[0];
       const params = evolutionParamsSchema.parse(run.params);
       expect(params.sim.engine).toBe('ode');
+      expect(params.world).toBe('authors-ode');
       const creatures = archive.queryCreatures(run.id);
       expect(creatures.length).toBe(12);
       const replayed = creatures.map((c) => evaluate(engine, c.genome, evaluationParamsFor(params, c.generation)).fitness);

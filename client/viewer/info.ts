@@ -31,7 +31,7 @@ export function renderInfo(root: HTMLElement, src: CreatureSource): void {
     rows.push(`<span>self-contained link · generation ${src.evaluation.generation}</span>`);
   }
   const e = src.evaluation;
-  rows.push(`<span>${scheduleFor(e.fitness, e.generation).seconds} s at dt ${e.sim.dt} · ${esc(e.sim.rapierBuild)} · ${esc(e.fitness.variant)} fitness</span>`);
+  rows.push(`<span>${scheduleFor(e.fitness, e.generation).seconds} s at dt ${e.sim.dt} · ${e.sim.engine === 'ode' ? 'ODE 0.16.2' : esc(e.sim.rapierBuild)} · ${esc(e.fitness.variant)} fitness</span>`);
   root.innerHTML = rows.join('');
 }
 
