@@ -179,6 +179,22 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
     }
   }, 180_000);
 
+  it('stats scores random creatures in the world of its choice: ODE for authors-ode, Rapier when asked', () => {
+    const stats = (...extra: string[]) => {
+      const r = spawnSync(BIN, ['stats', '--preset', 'paper-b', '--random', '3', '--seed', '5', '--workers', '1', '--json', ...extra], { encoding: 'utf8' });
+      expect(r.status, r.stderr).toBe(0);
+      return JSON.parse(r.stdout) as { engine: string; mean: number; count: number };
+    };
+    const ode = stats('--world', 'authors-ode');
+    expect(ode.engine).toBe('ode-wasm');
+    // the same three genomes (the same priors) in Rapier's authors' world, and asked for ODE there
+    expect(stats('--world', 'authors', '--engine', 'ode-wasm').mean).toBe(ode.mean);
+    const rapier = stats('--world', 'authors-ode', '--engine', 'rapier');
+    expect(rapier.engine).toBe('rapier');
+    expect(rapier.mean).toBe(stats('--world', 'authors').mean);
+    expect(rapier.mean).not.toBe(ode.mean);
+  });
+
   it('without the ODE module an ODE creature is a clear error, never a Rapier score', async () => {
     const rapierOnly = await loadNodeEngine(engine.build);
     expect(rapierOnly.ode).toBeUndefined();

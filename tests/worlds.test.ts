@@ -167,7 +167,7 @@ describe('upright stats', () => {
     for (const [args, message] of [
       [['--preset', 'quick'], /--random is required/],
       [['--preset', 'quick', '--random', '3', '--world', 'mars'], /unknown world "mars"/],
-      [['--preset', 'quick', '--random', '3', '--engine', 'bullet'], /--engine must be rapier or ode/],
+      [['--preset', 'quick', '--random', '3', '--engine', 'bullet'], /--engine must be rapier, ode-wasm or ode/],
       [['--preset', 'quick', '--random', '3', '--set', 'sim.dt=5'], /sim\.dt: Too big/],
     ] as const) {
       const r = bad([...args]);

@@ -1,8 +1,8 @@
 /** `upright stats`: N random creatures scored by a preset's fitness. */
 import { SEED_RANGE } from '../../shared/run-params.ts';
-import { evaluationParamsFor } from '../../shared/evolution.ts';
+import { type EvolutionParams, evaluationParamsFor } from '../../shared/evolution.ts';
 import { oracleParams } from '../../shared/worlds.ts';
-import { loadNodeKernel } from '../node-engine.ts';
+import { engineMissingFor, loadNodeKernel } from '../node-engine.ts';
 import { WorkerPool } from '../pool.ts';
 import { UsageError, command, intOption, runParamsOption, workersOption } from './common.ts';
 
@@ -18,7 +18,7 @@ export default command({
     seed: { type: 'string', value: 'S', help: 'the seed of the run whose tries they are (default 1)' },
     generation: { type: 'string', value: 'G', help: 'the generation whose evaluation scores them (default 0)' },
     world: { type: 'string', value: 'W', help: 'the world (default metric)' },
-    engine: { type: 'string', value: 'rapier|ode', help: "the physics engine: Rapier, or the authors' ODE (the oracle, docs/oracle.md)" },
+    engine: { type: 'string', value: 'rapier|ode-wasm|ode', help: "the physics engine: Rapier, ODE's WebAssembly engine (sim.engine ode: what a run of --world authors-ode evolves in), or the native ODE oracle (docs/oracle.md); default: the world's own" },
     workers: { type: 'string', value: 'W', help: 'threads (default: one per core)' },
     set: { type: 'string', multiple: true, value: 'PATH=VALUE', help: 'any run parameter by its path (docs/parameters.md)' },
     json: { type: 'boolean', help: 'print the figures as JSON' },
@@ -28,9 +28,15 @@ export default command({
     const seed = intOption(values.seed, 'seed', 1, SEED_RANGE.min, SEED_RANGE.max);
     const generation = intOption(values.generation, 'generation', 0, 0, 100000);
     const workers = workersOption(values.workers);
-    const engine = values.engine ?? 'rapier';
-    if (engine !== 'rapier' && engine !== 'ode') throw new UsageError(`--engine must be rapier or ode, got "${engine}"`);
-    const { preset, world, params } = runParamsOption(values);
+    const { preset, world, params: worldParams } = runParamsOption(values);
+    const engine = values.engine ?? (worldParams.sim.engine === 'ode' ? 'ode-wasm' : 'rapier');
+    if (engine !== 'rapier' && engine !== 'ode' && engine !== 'ode-wasm') throw new UsageError(`--engine must be rapier, ode-wasm or ode, got "${engine}"`);
+    // the pool evaluates in the parameters' own engine
+    const sim: EvolutionParams['sim'] = { ...worldParams.sim, engine: engine === 'ode-wasm' ? 'ode' : undefined };
+    if (sim.engine === undefined) delete (sim as { engine?: unknown }).engine;
+    const params: EvolutionParams = { ...worldParams, sim };
+    const missing = engineMissingFor(params.sim);
+    if (missing) throw new UsageError(`--engine ode-wasm: ${missing}`);
     const kernel = await loadNodeKernel();
     const { randomStats, randomCreatures, statsOf } = await import('../stats.ts');
     let stats;
