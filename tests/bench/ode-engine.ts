@@ -5,7 +5,8 @@
  * a second build of the ODE module (--vs PATH, e.g. one built with other
  * compiler flags), interleaved creature by creature and repeated, so that a
  * noisy machine loads every variant alike. Prints µs of wall time per
- * creature-step, min and median over the repeats, and whether the second
+ * creature-step, min and median over the repeats, the creatures ODE took
+ * longest over per step (with their box counts), and whether the second
  * build gives the same bits.
  *
  *   npm run build:ode
@@ -45,6 +46,8 @@ for (const v of variants) evaluate(v.engine, genomes[0], v.params); // warms the
 const seconds_ = variants.map(() => [] as number[]);
 const steps = variants.map(() => 0);
 const results = variants.map(() => [] as string[]);
+/** ODE's µs per step of each creature, in the first repeat, and its boxes. */
+const perCreature: { us: number; limbs: number }[] = [];
 for (let r = 0; r < repeats; r++) {
   const total = variants.map(() => 0);
   for (const [i, g] of genomes.entries()) {
@@ -58,6 +61,7 @@ for (let r = 0; r < repeats; r++) {
       if (r === 0) {
         steps[j] += res.steps;
         results[j].push(toExactJson(res));
+        if (j === 1) perCreature.push({ us: (1000 * (performance.now() - t)) / Math.max(1, res.steps), limbs: res.limbs });
       }
     }
   }
@@ -72,6 +76,8 @@ for (const [j, v] of variants.entries()) {
   const us = seconds_[j].map((ms) => (1000 * ms) / steps[j]);
   console.log(`${v.name}: µs per creature-step min ${Math.min(...us).toFixed(1)}, median ${median(us).toFixed(1)} (${steps[j]} steps)`);
 }
+const slowest = [...perCreature].sort((a, b) => b.us - a.us).slice(0, 3);
+console.log(`ODE's slowest creatures per step: ${slowest.map((c) => `${c.us.toFixed(0)} µs (${c.limbs} boxes)`).join(', ')}`);
 if (values.vs) {
   const same = results[1].filter((x, i) => x === results[2][i]).length;
   console.log(`the second ODE build gives the same bits as the first for ${same} of ${count} creatures`);
