@@ -7,7 +7,12 @@ import type { RapierBuild, SimParams } from '../shared/params.ts';
 
 export const KERNEL_PATH = fileURLToPath(new URL('../wasm/kernel.wasm', import.meta.url));
 /** Built by wasm/ode/build.sh (npm run build:ode), never committed: ODE's code is not the project's. */
-export const ODE_ENGINE_PATH = fileURLToPath(new URL('../wasm/ode/build/ode-engine.wasm', import.meta.url));
+export const BUILT_ODE_ENGINE = fileURLToPath(new URL('../wasm/ode/build/ode-engine.wasm', import.meta.url));
+
+/** The ODE engine this process evaluates with: the build's, or UPRIGHT_ODE_ENGINE's file (read at each call). */
+export function odeEnginePath(): string {
+  return process.env.UPRIGHT_ODE_ENGINE || BUILT_ODE_ENGINE;
+}
 
 let kernelBytes: Uint8Array<ArrayBuffer> | null = null;
 export function readKernelBytes(): Uint8Array<ArrayBuffer> {
@@ -21,9 +26,10 @@ export class OdeEngineMissingError extends Error {
 
 /** Why ODE worlds cannot run here (null: they can). */
 export function odeEngineMissing(): string | null {
-  return existsSync(ODE_ENGINE_PATH)
+  const path = odeEnginePath();
+  return existsSync(path)
     ? null
-    : `ODE's WebAssembly engine is not built (${ODE_ENGINE_PATH} is missing): run npm run build:ode (it needs emscripten, cmake and curl, and fetches Debian's ODE 0.16.2 source)`;
+    : `ODE's WebAssembly engine is not built (${path} is missing): run npm run build:ode (it needs emscripten, cmake and curl, and fetches Debian's ODE 0.16.2 source)`;
 }
 
 /** Why creatures of these parameters cannot be evaluated here (null: they can). */
@@ -31,12 +37,14 @@ export function engineMissingFor(sim: Pick<SimParams, 'engine'>): string | null 
   return sim.engine === 'ode' ? odeEngineMissing() : null;
 }
 
-let odeBytes: Uint8Array<ArrayBuffer> | null = null;
+const odeBytes = new Map<string, Uint8Array<ArrayBuffer>>();
 export function readOdeBytes(): Uint8Array<ArrayBuffer> {
   const missing = odeEngineMissing();
   if (missing) throw new OdeEngineMissingError(missing);
-  odeBytes ??= new Uint8Array(readFileSync(ODE_ENGINE_PATH));
-  return odeBytes;
+  const path = odeEnginePath();
+  let bytes = odeBytes.get(path);
+  if (!bytes) odeBytes.set(path, (bytes = new Uint8Array(readFileSync(path))));
+  return bytes;
 }
 
 const engines = new Map<string, Promise<Engine>>();

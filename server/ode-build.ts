@@ -9,7 +9,7 @@ import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { ODE_ENGINE_PATH } from './node-engine.ts';
+import { BUILT_ODE_ENGINE as ODE_ENGINE_PATH } from './node-engine.ts';
 
 export const ODE_DIR = fileURLToPath(new URL('../wasm/ode/', import.meta.url));
 /** The WebAssembly oracle the same script links (tests/ode-engine.test.ts compares the engine with it). */

@@ -22,7 +22,9 @@ import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import type { Browser } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { createServer } from '../server/app.ts';
 import { Archive } from '../server/archive.ts';
+import { InlineEvaluator } from '../server/evaluator.ts';
 import { loadNodeEngine, loadNodeEngineFor, readKernelBytes, readOdeBytes } from '../server/node-engine.ts';
 import { ODE_ORACLE_WASM, ensureOdeEngineBuilt, odeBuildUnavailable } from '../server/ode-build.ts';
 import { phenotypeOf } from '../server/phenotype.ts';
@@ -41,6 +43,7 @@ import { bundleForBrowser, chromiumAvailable, collectPageErrors, launchChromium,
 import { builtClient } from './helpers/client-build.ts';
 import { launchWebGLChromium, viewerState } from './helpers/viewer-browser.ts';
 import { startArchiveServer } from './helpers/viewer-server.ts';
+import { call } from './helpers/server.ts';
 
 const unavailable = odeBuildUnavailable();
 if (unavailable) console.warn(`tests/ode-engine.test.ts skipped: ${unavailable}`);
@@ -193,6 +196,44 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
     expect(rapier.engine).toBe('rapier');
     expect(rapier.mean).toBe(stats('--world', 'authors').mean);
     expect(rapier.mean).not.toBe(ode.mean);
+  });
+
+  it('refuses to start an ODE run where ODE is not built, saying how to build it, and leaves no run behind', () => {
+    const db = join(tmp, 'refused.db');
+    const r = spawnSync(BIN, ['evolve', '--preset', 'quick', '--world', 'authors-ode', '--db', db], {
+      encoding: 'utf8',
+      env: { ...process.env, UPRIGHT_ODE_ENGINE: join(tmp, 'no-such-engine.wasm') },
+    });
+    expect(r.status).toBe(2);
+    expect(r.stderr).toMatch(/ODE's WebAssembly engine is not built .*npm run build:ode/);
+    const archive = Archive.open(db);
+    try {
+      expect(archive.listRuns()).toEqual([]);
+    } finally {
+      archive.close();
+    }
+  });
+
+  it('serves the engine to browsers, and refuses an ODE run over HTTP where ODE is not built, 409 naming engine', async () => {
+    const server = await createServer({ db: join(tmp, 'api.db'), port: 0, evaluator: new InlineEvaluator(), clientDir: tmp, resume: false, gallery: null });
+    try {
+      const wasm = await fetch(`${server.url}/api/engines/ode.wasm`);
+      expect(wasm.status).toBe(200);
+      expect(wasm.headers.get('content-type')).toMatch(/application\/wasm/);
+      expect(Buffer.from(await wasm.arrayBuffer()).equals(Buffer.from(readOdeBytes()))).toBe(true);
+      process.env.UPRIGHT_ODE_ENGINE = join(tmp, 'no-such-engine.wasm');
+      const refused = await call(server.url, 'POST', '/api/runs', { json: { preset: 'quick', world: 'authors-ode', population: 3, elite: 1, generations: 1 } });
+      expect(refused.status).toBe(409);
+      expect(refused.body.field).toBe('engine');
+      expect(refused.body.error).toMatch(/npm run build:ode/);
+      const missing = await call(server.url, 'GET', '/api/engines/ode.wasm');
+      expect(missing.status).toBe(404);
+      expect(missing.body.error).toMatch(/npm run build:ode/);
+      expect((await call(server.url, 'GET', '/api/runs')).body).toEqual([]);
+    } finally {
+      delete process.env.UPRIGHT_ODE_ENGINE;
+      await server.close();
+    }
   });
 
   it('without the ODE module an ODE creature is a clear error, never a Rapier score', async () => {

@@ -1,6 +1,5 @@
 /** GET /api/engines/ode.wasm: ODE's WebAssembly engine, for the browser to replay ODE creatures with the workers' bytes. */
-import { readFile } from 'node:fs/promises';
-import { ODE_ENGINE_PATH, odeEngineMissing } from '../../node-engine.ts';
+import { readOdeBytes, odeEngineMissing } from '../../node-engine.ts';
 import type { Endpoint } from '../endpoint.ts';
 import { HttpError } from '../errors.ts';
 
@@ -8,10 +7,11 @@ export const engineRoutes: readonly Endpoint[] = [
   {
     method: 'GET',
     path: '/engines/ode.wasm',
-    handle: async (_ctx, _req, res) => {
+    handle: (_ctx, _req, res) => {
       const missing = odeEngineMissing();
       if (missing) throw new HttpError(404, missing);
-      res.type('application/wasm').send(await readFile(ODE_ENGINE_PATH));
+      const bytes = readOdeBytes();
+      res.type('application/wasm').send(Buffer.from(bytes.buffer, bytes.byteOffset, bytes.byteLength));
     },
   },
 ];
