@@ -7,7 +7,7 @@
  * the paper's impact −m·V_t·V_(t−1) needs a velocity reversal to register.
  */
 import { readFileSync } from 'node:fs';
-import { loadNodeEngine } from '../../server/node-engine.ts';
+import { loadNodeEngineFor } from '../../server/node-engine.ts';
 import { parseGenome } from '../../shared/genome.ts';
 import { evaluationParamsSchema, scheduleFor } from '../../shared/params.ts';
 import { evaluate } from '../../shared/simulate.ts';
@@ -16,7 +16,7 @@ const file = process.argv[2] ?? new URL('../fixtures/toppler.json', import.meta.
 const fx = JSON.parse(readFileSync(file, 'utf8'));
 const genome = parseGenome(fx.genome);
 const archived = evaluationParamsSchema.parse(fx.evaluation);
-const engine = await loadNodeEngine(archived.sim.rapierBuild);
+const engine = await loadNodeEngineFor(archived.sim);
 const { mu } = scheduleFor(archived.fitness, archived.generation);
 for (const restitution of [undefined, 0.2, 0.5]) {
   for (const variant of ['paper', 'authors-code'] as const) {

@@ -19,7 +19,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { parseArgs } from 'node:util';
 import { Archive } from '../../server/archive.ts';
-import { loadNodeEngine } from '../../server/node-engine.ts';
+import { loadNodeEngineFor } from '../../server/node-engine.ts';
 import { ensureOracleBuilt, fitnessExtensionsOn, withoutFitnessExtensions } from '../../server/oracle.ts';
 import { phenotypeOf } from '../../server/phenotype.ts';
 import { execFileSync } from 'node:child_process';
@@ -44,7 +44,7 @@ const from = Number(values.from ?? 0);
 const to = Number(values.to ?? Infinity);
 const every = Number(values.every ?? 10);
 if (!(from >= 0) || !(to > from) || !Number.isInteger(every) || every < 1) throw new Error('--from S --to S need 0 ≤ S < S, --every a whole number ≥ 1');
-const engine = await loadNodeEngine(params.sim.rapierBuild);
+const engine = await loadNodeEngineFor(params.sim);
 
 type Row = { t: number; headY: number; headVy: number; penetration: number; stretch: number; ground: number[] };
 

@@ -14,7 +14,7 @@
  * limits (maxAngularSpeed, maxPenetration, maxJointTwist).
  */
 import { readFileSync } from 'node:fs';
-import { loadNodeEngine } from '../../server/node-engine.ts';
+import { loadNodeEngineFor } from '../../server/node-engine.ts';
 import type { Engine } from '../../shared/engine.ts';
 import { type Genome, parseGenome } from '../../shared/genome.ts';
 import { qconj, rotate } from '../../shared/geometry.ts';
@@ -96,7 +96,7 @@ const args = process.argv.slice(2);
 if (args[0] === '--random') {
   const n = Number(args[1] ?? 200);
   const params = evaluationParams({});
-  const engine = await loadNodeEngine(params.sim.rapierBuild);
+  const engine = await loadNodeEngineFor(params.sim);
   const rows = Array.from({ length: n }, (_, i) => audit(engine, randomGenome(Rng.from(4242, 0, i), engine.kernel).genome, params));
   const over = rows.filter((r) => r.stepsAboveMotorBound > 0);
   console.log(
@@ -114,7 +114,7 @@ if (args[0] === '--random') {
   for (const file of files) {
     const fx = JSON.parse(readFileSync(file, 'utf8'));
     const params = evaluationParamsSchema.parse(fx.evaluation);
-    const engine = await loadNodeEngine(params.sim.rapierBuild);
+    const engine = await loadNodeEngineFor(params.sim);
     console.log(JSON.stringify({ fixture: file.split('/').pop(), ...audit(engine, parseGenome(fx.genome), params) }));
   }
 }

@@ -4,7 +4,7 @@
  */
 import { parseArgs } from 'node:util';
 import { Archive } from '../../server/archive.ts';
-import { loadNodeEngine } from '../../server/node-engine.ts';
+import { loadNodeEngineFor } from '../../server/node-engine.ts';
 import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
 
 /** A bench's own options beside run-bests' (parseArgs's form): their values come back in `options`. */
@@ -23,7 +23,7 @@ export async function openRunBests(extra: ExtraOptions = {}) {
   const every = Number(values.every ?? 1);
   if (!Number.isInteger(from) || !(Number.isInteger(to) || to === Infinity)) throw new Error(`--from and --to must be generations, got ${values.from} and ${values.to}`);
   if (!Number.isInteger(every) || every < 1) throw new Error(`--every must be a whole number ≥ 1, got ${values.every}`);
-  const engine = await loadNodeEngine(params.sim.rapierBuild);
+  const engine = await loadNodeEngineFor(params.sim);
   const bests = archive
     .generationStats(runId)
     .filter((s) => s.bestCreatureId !== null && s.generation >= from && s.generation <= to && (s.generation - from) % every === 0)

@@ -23,7 +23,7 @@ import type { EvaluationParams } from '../../shared/params.ts';
 import { Simulation } from '../../shared/simulate.ts';
 import { applySettings, evaluationParamsFor, presetParams } from '../../shared/evolution.ts';
 import { AUTHORS_DT, oracleParams } from '../../shared/worlds.ts';
-import { loadNodeEngine } from '../../server/node-engine.ts';
+import { loadNodeEngineFor } from '../../server/node-engine.ts';
 import { ensureOracleBuilt } from '../../server/oracle.ts';
 import { phenotypeOf } from '../../server/phenotype.ts';
 import { gene, genome } from '../helpers/genomes.ts';
@@ -31,7 +31,7 @@ import { gene, genome } from '../helpers/genomes.ts';
 const { values } = parseArgs({ options: { set: { type: 'string', multiple: true } } });
 const base = applySettings(presetParams('paper-b', {}, 'authors'), [...(values.set ?? []), 'fitness.baseSeconds=3']);
 const params: EvaluationParams = evaluationParamsFor(base, 0);
-const engine = await loadNodeEngine(params.sim.rapierBuild);
+const engine = await loadNodeEngineFor(params.sim);
 const oracle = ensureOracleBuilt();
 const dir = mkdtempSync(join(tmpdir(), 'scenes-'));
 
