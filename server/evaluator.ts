@@ -8,7 +8,6 @@
  * creatures per Rapier world (shared/world-batch.ts), each to the same bits as
  * evaluate() alone, which is what InlineEvaluator and the browser run.
  */
-import type { Engine } from '../shared/engine.ts';
 import type { Genome } from '../shared/genome.ts';
 import type { EvaluationParams } from '../shared/params.ts';
 import { type EvaluationResult, type SimulationOptions, evaluate, unscoredResult } from '../shared/simulate.ts';

@@ -24,7 +24,7 @@ import { type QualityProblem, checkQuality } from './quality.ts';
 import { buildBrain } from './brain.ts';
 import { type FitnessResult, type Frame, type GaitFigures, type LimbMass, FitnessAccumulator } from './fitness.ts';
 import { type Controller, STATE_STRIDE } from './kernel.ts';
-import type { Engine, Rapier } from './engine.ts';
+import type { Engine } from './engine.ts';
 import type { OdeWorld } from './ode.ts';
 import { type Box, type Quat, QUAT_IDENTITY, boxPenetrationAt, qconj, qmul, rotate } from './geometry.ts';
 import { type RapierWorld, type RevoluteJoint, type RigidBody, addCreature, buildWorld, limbMasses } from './world.ts';
