@@ -10,7 +10,7 @@ import { fileURLToPath } from 'node:url';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readGallery } from '../server/gallery.ts';
-import { loadNodeEngine, readKernelBytes } from '../server/node-engine.ts';
+import { loadNodeEngine, readKernelBytes, readOdeBytes } from '../server/node-engine.ts';
 import { evaluationParamsFor, evolutionParamsSchema } from '../shared/evolution.ts';
 import type { Genome } from '../shared/genome.ts';
 import { DEFAULT_SIM_PARAMS, RAPIER_BUILDS, type RapierBuild, evaluationParams } from '../shared/params.ts';
@@ -19,6 +19,7 @@ import { Rng } from '../shared/rng.ts';
 import { type EvaluationResult, evaluate } from '../shared/simulate.ts';
 import type { DeterminismApi, ParamsOverrides } from './browser/determinism-entry.ts';
 import { type Canonical, canonicalize, diffCanonical, toExactJson } from './helpers/canonical.ts';
+import { engineFor } from './helpers/engine.ts';
 import { type StaticServer, bundleForBrowser, chromiumAvailable, chromiumPath, collectPageErrors, launchChromium, serveStatic } from './helpers/browser.ts';
 
 const ENTRY = fileURLToPath(new URL('./browser/determinism-entry.ts', import.meta.url));
@@ -150,9 +151,12 @@ describe.skipIf(SKIP)('Node vs headless Chromium: bit-identical evaluations', ()
     });
     expect(new Set(jobs.map((j) => j.params.sim.dt)).size, 'the gallery holds more than one step').toBeGreaterThan(1);
     const node: EvaluationResult[] = [];
-    for (const j of jobs) node.push(evaluate(await loadNodeEngine(j.params.sim.rapierBuild), j.genome, j.params));
+    for (const j of jobs) node.push(evaluate(await engineFor(j.params.sim), j.genome, j.params));
     node.forEach((r, i) => expect(r.fitness, `${jobs[i].title}: Node against its archived score`).toBe(jobs[i].fitness));
-    const browserJson = await inPage('runJobs', `${server!.url}/kernel.wasm`, toExactJson(jobs.map(({ genome, params }) => ({ genome, params }))));
+    // ODE's module, only when a gallery run evolved in ODE (engineFor built it above)
+    const ode = jobs.some((j) => j.params.sim.engine === 'ode');
+    if (ode) server!.add('/ode-engine.wasm', { type: 'application/wasm', body: readOdeBytes() });
+    const browserJson = await inPage('runJobs', `${server!.url}/kernel.wasm`, toExactJson(jobs.map(({ genome, params }) => ({ genome, params }))), ode ? `${server!.url}/ode-engine.wasm` : undefined);
     expectBitIdentical('the shipped gallery', node, JSON.parse(browserJson) as Canonical);
   });
 

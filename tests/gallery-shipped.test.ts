@@ -11,7 +11,7 @@ import { readGallery } from '../server/gallery.ts';
 import { evaluationParamsFor, evolutionParamsSchema } from '../shared/evolution.ts';
 import { evaluate } from '../shared/simulate.ts';
 import { compareScores } from '../client/viewer/verify.ts';
-import { engine } from './helpers/engine.ts';
+import { engineFor } from './helpers/engine.ts';
 
 const FILE = join(__dirname, '../public/gallery.json.gz');
 
@@ -30,7 +30,7 @@ describe('the shipped gallery', () => {
   const { gallery: shipped } = readGallery(FILE);
   it.each(shipped.runs.map((run) => [run.title, run] as const))('replays every featured creature of "%s" to its stored score, bit for bit', async (_, run) => {
     const params = evolutionParamsSchema.parse(run.params);
-    const e = await engine(params.sim.rapierBuild);
+    const e = await engineFor(params.sim);
     let checked = 0;
     for (const c of run.creatures.filter((x) => x.featured !== null)) {
       const r = evaluate(e, c.genome, evaluationParamsFor(params, c.generation));

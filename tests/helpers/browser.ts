@@ -65,10 +65,15 @@ export interface StaticFile {
   readonly type: string;
 }
 
-export interface StaticServer {
+export interface LocalServer {
   /** Base URL without a trailing slash, e.g. http://127.0.0.1:41234 */
   readonly url: string;
   close(): Promise<void>;
+}
+
+export interface StaticServer extends LocalServer {
+  /** Serves one more path from now on. */
+  add(path: string, file: StaticFile): void;
 }
 
 /** A tiny HTTP server on 127.0.0.1 (random free port) serving exactly these paths, e.g. { '/': ..., '/app.js': ... }. */
@@ -84,11 +89,12 @@ export async function serveStatic(files: Record<string, StaticFile>): Promise<St
     res.writeHead(200, { 'content-type': file.type, 'content-length': file.body.length, 'cache-control': 'no-store' });
     res.end(req.method === 'HEAD' ? undefined : file.body);
   });
-  return listenLocal(server);
+  const add = (path: string, f: StaticFile) => void bodies.set(path, { type: f.type, body: Buffer.from(f.body) });
+  return { ...(await listenLocal(server)), add };
 }
 
 /** Starts `server` on 127.0.0.1 at a free port; close() ends it and its open connections. */
-export async function listenLocal(server: Server): Promise<StaticServer> {
+export async function listenLocal(server: Server): Promise<LocalServer> {
   await new Promise<void>((resolve, reject) => {
     server.once('error', reject);
     server.listen(0, '127.0.0.1', () => resolve());
