@@ -6,7 +6,7 @@
  * in seconds.
  */
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, rmSync, statSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, renameSync, rmSync, statSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { BUILT_ODE_ENGINE as ODE_ENGINE_PATH } from './node-engine.ts';
@@ -43,15 +43,57 @@ function stale(): boolean {
 
 const sleep = (ms: number) => Atomics.wait(new Int32Array(new SharedArrayBuffer(4)), 0, 0, ms);
 
-/** The lock's builder died (killed mid-build): its lock is no one's. */
-function lockAbandoned(): boolean {
+/** The pid in a lock directory, or null when it has none (yet). */
+function lockPid(dir: string): number | null {
   try {
-    process.kill(Number(readFileSync(join(LOCK, 'pid'), 'utf8')), 0);
-    return false;
-  } catch (e) {
-    // no pid file yet: the builder is between mkdir and writing it
-    return (e as NodeJS.ErrnoException).code === 'ESRCH';
+    return Number(readFileSync(join(dir, 'pid'), 'utf8'));
+  } catch {
+    return null;
   }
+}
+
+function alive(pid: number): boolean {
+  try {
+    process.kill(pid, 0);
+    return true;
+  } catch (e) {
+    return (e as NodeJS.ErrnoException).code !== 'ESRCH';
+  }
+}
+
+/** Takes the lock: a directory made whole (the pid inside) and renamed into place, so no one sees it without its pid. */
+function takeLock(): boolean {
+  const mine = mkdtempSync(join(ODE_DIR, 'build', '.lock-'));
+  writeFileSync(join(mine, 'pid'), String(process.pid));
+  try {
+    renameSync(mine, LOCK);
+    return true;
+  } catch {
+    rmSync(mine, { recursive: true, force: true });
+    return false;
+  }
+}
+
+/** A lock whose builder died (killed mid-build) is moved aside whole, then removed; one taken meanwhile is put back. */
+function clearAbandonedLock(): void {
+  const pid = lockPid(LOCK);
+  if (pid === null || alive(pid)) return;
+  const aside = `${LOCK}-abandoned-${process.pid}-${Date.now()}`;
+  try {
+    renameSync(LOCK, aside);
+  } catch {
+    return; // someone else moved it first
+  }
+  if (lockPid(aside) !== pid) {
+    // between the check and the move another waiter cleared it and took it: give it back
+    try {
+      renameSync(aside, LOCK);
+    } catch {
+      /* a third has the lock by now */
+    }
+    return;
+  }
+  rmSync(aside, { recursive: true, force: true });
 }
 
 /** The engine's path, built first when it is missing or older than a source. Throws OdeBuildError. */
@@ -61,21 +103,12 @@ export function ensureOdeEngineBuilt(): string {
   if (why) throw new OdeBuildError(`ODE's engine cannot be built: ${why}`);
   mkdirSync(join(ODE_DIR, 'build'), { recursive: true });
   const start = Date.now();
-  // mkdir is atomic: one builder; the others wait for it to finish, then find the build fresh
-  for (;;) {
-    try {
-      mkdirSync(LOCK);
-      writeFileSync(join(LOCK, 'pid'), String(process.pid));
-      break;
-    } catch {
-      if (lockAbandoned()) {
-        rmSync(LOCK, { recursive: true, force: true });
-        continue;
-      }
-      if (Date.now() - start > LOCK_WAIT_MS) throw new OdeBuildError(`another build has held ${LOCK} for ${LOCK_WAIT_MS / 60_000} min: remove it if no build is running`);
-      sleep(2000);
-      if (!stale()) return ODE_ENGINE_PATH;
-    }
+  // one builder (the lock is taken by an atomic rename); the others wait for it, then find the build fresh
+  while (!takeLock()) {
+    clearAbandonedLock();
+    if (Date.now() - start > LOCK_WAIT_MS) throw new OdeBuildError(`another build has held ${LOCK} for ${LOCK_WAIT_MS / 60_000} min: remove it if no build is running`);
+    sleep(2000);
+    if (!stale()) return ODE_ENGINE_PATH;
   }
   try {
     if (!stale()) return ODE_ENGINE_PATH;

@@ -121,8 +121,18 @@ export class RunManager {
       .filter((r) => r.status === 'running')
       .map((r) => r.id)
       .reverse(); // oldest first
-    for (const id of ids) this.launch(id);
-    return ids;
+    const launched: number[] = [];
+    for (const id of ids) {
+      // a run whose engine this machine lacks is left paused, saying why, rather than scoring every creature 0
+      const missing = engineMissingFor(this.archive.getRun(id)!.params.sim);
+      if (missing) {
+        this.archive.setRunStatus(id, 'paused', missing);
+        continue;
+      }
+      this.launch(id);
+      launched.push(id);
+    }
+    return launched;
   }
 
   create(req: CreateRunRequest): RunRecord {
@@ -223,6 +233,7 @@ export class RunManager {
     const refused = this.archive.extensionRefusal(run, generations);
     if (refused?.reason === 'excerpt') throw new DomainError('conflict', refused.message);
     if (refused) throw new DomainError('invalid', refused.message, 'generations');
+    checkEngine(run.params);
     this.checkCapacity();
     this.archive.extendRun(runId, generations);
     this.launch(runId);

@@ -85,9 +85,9 @@ class Instance {
       // nothing here prints or exits; were it to, the instance would be in an unknown state
       wasi_snapshot_preview1: {
         proc_exit: (code: number) => fail(`ODE exited (${code})`),
-        fd_write: () => 0,
-        fd_close: () => 0,
-        fd_seek: () => 0,
+        fd_write: () => fail('ODE tried to print'),
+        fd_close: () => fail('ODE tried to close a file'),
+        fd_seek: () => fail('ODE tried to seek a file'),
       },
     };
   }

@@ -16,7 +16,8 @@
  * .ci/run installs them.
  */
 import { spawnSync } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
+import { createHash } from 'node:crypto';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -30,7 +31,7 @@ import { ODE_ORACLE_WASM, ensureOdeEngineBuilt, odeBuildUnavailable } from '../s
 import { phenotypeOf } from '../server/phenotype.ts';
 import type { OracleOutput } from '../server/oracle.ts';
 import type { Engine } from '../shared/engine.ts';
-import { evaluationParamsFor, evolutionParamsSchema } from '../shared/evolution.ts';
+import { evaluationParamsFor, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
 import type { Genome } from '../shared/genome.ts';
 import type { EvaluationParams } from '../shared/params.ts';
 import { randomGenome } from '../shared/random-genome.ts';
@@ -47,6 +48,9 @@ import { call } from './helpers/server.ts';
 
 const unavailable = odeBuildUnavailable();
 if (unavailable) console.warn(`tests/ode-engine.test.ts skipped: ${unavailable}`);
+/** As every browser test: Chromium must be there, unless UPRIGHT_SKIP_BROWSER=1 skips them on purpose. */
+const SKIP_BROWSER = process.env.UPRIGHT_SKIP_BROWSER === '1';
+const PINNED = fileURLToPath(new URL('../wasm/ode/ode-engine.sha256', import.meta.url));
 const BIN = fileURLToPath(new URL('../bin/upright', import.meta.url));
 const ENTRY = fileURLToPath(new URL('./browser/determinism-entry.ts', import.meta.url));
 const tmp = mkdtempSync(join(tmpdir(), 'upright-ode-'));
@@ -69,8 +73,6 @@ function wasmOracle(genome: Genome, params: EvaluationParams, engine: Engine): O
 describe.skipIf(unavailable)('ODE as the evolution engine', () => {
   let engine: Engine;
   let genomes: Genome[];
-  /** The ODE run the CLI evolves: its archive, and its best creature. */
-  let evolved: { db: string; runId: number; best: { id: number; fitness: number } } | undefined;
 
   beforeAll(async () => {
     ensureOdeEngineBuilt();
@@ -98,6 +100,23 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
     expect(new Set(compared.map((c) => c.split(': ')[1])).size).toBeGreaterThan(5);
   });
 
+  it('is the pinned build (wasm/ode/ode-engine.sha256): runs evolved in ODE elsewhere replay here', () => {
+    const want = readFileSync(PINNED, 'utf8').split(/\s+/)[0];
+    const got = createHash('sha256').update(readOdeBytes()).digest('hex');
+    expect(got, `ode-engine.wasm is not the pinned build: another emscripten than Debian bookworm's 3.1.6 (emcc --version)? Its runs are its own`).toBe(want);
+  });
+
+  it('replaces an instance an ODE error poisoned, and the next creature scores the same bits', () => {
+    const params = odeParams(1);
+    const before = toExactJson(evaluate(engine, genomes[1], params));
+    const ode = engine.ode as unknown as { instance: { broken: boolean } };
+    const poisoned = ode.instance;
+    poisoned.broken = true;
+    expect(toExactJson(evaluate(engine, genomes[1], params))).toBe(before);
+    expect(ode.instance).not.toBe(poisoned);
+    expect(ode.instance.broken).toBe(false);
+  });
+
   it('gives the same bits whatever ran before it, and batched as alone', () => {
     const params = odeParams(1);
     const first = genomes.map((g) => evaluate(engine, g, params));
@@ -109,32 +128,46 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
     expect(first.filter((r) => r.steps === 1000).length, 'whole evaluations').toBeGreaterThanOrEqual(6);
   });
 
+  /** A small run evolved in ODE through the CLI, once, for the tests that look at it. */
+  let evolving: Promise<{ db: string; runId: number; best: { id: number; fitness: number }; replayed: number[]; archived: number[]; engine?: string; world?: string }> | undefined;
+  const evolvedRun = () =>
+    (evolving ??= (async () => {
+      const db = join(tmp, 'ode-run.db');
+      const args = ['evolve', '--preset', 'paper-b', '--world', 'authors-ode', '--population', '6', '--generations', '1', '--elite', '1', '--seed', '3', '--workers', '2', '--db', db];
+      const sets = ['fitness.baseSeconds=0.5', 'minScore=null'];
+      const r = spawnSync(BIN, [...args, ...sets.flatMap((x) => ['--set', x])], { encoding: 'utf8', timeout: 10 * 60_000 });
+      if (r.status !== 0) throw new Error(`evolve exited ${r.status}: ${r.stderr}`);
+      const archive = Archive.open(db);
+      try {
+        const run = archive.listRuns()[0];
+        const params = evolutionParamsSchema.parse(run.params);
+        const creatures = archive.queryCreatures(run.id);
+        const best = creatures.reduce((a, b) => (b.fitness > a.fitness ? b : a));
+        return {
+          db,
+          runId: run.id,
+          best: { id: best.id, fitness: best.fitness },
+          archived: creatures.map((c) => c.fitness),
+          replayed: creatures.map((c) => evaluate(engine, c.genome, evaluationParamsFor(params, c.generation)).fitness),
+          engine: params.sim.engine,
+          world: params.world,
+        };
+      } finally {
+        archive.close();
+      }
+    })());
+
   it('evolves a run in ODE through the CLI, and every archived creature replays its score exactly', async () => {
-    const db = join(tmp, 'ode-run.db');
-    const args = ['evolve', '--preset', 'paper-b', '--world', 'authors-ode', '--population', '6', '--generations', '1', '--elite', '1', '--seed', '3', '--workers', '2', '--db', db];
-    const sets = ['fitness.baseSeconds=0.5', 'minScore=null'];
-    const r = spawnSync(BIN, [...args, ...sets.flatMap((s) => ['--set', s])], { encoding: 'utf8', timeout: 10 * 60_000 });
-    expect(r.status, r.stderr).toBe(0);
-    const archive = Archive.open(db);
-    try {
-      const run = archive.listRuns()[0];
-      const params = evolutionParamsSchema.parse(run.params);
-      expect(params.sim.engine).toBe('ode');
-      expect(params.world).toBe('authors-ode');
-      const creatures = archive.queryCreatures(run.id);
-      expect(creatures.length).toBe(12);
-      const replayed = creatures.map((c) => evaluate(engine, c.genome, evaluationParamsFor(params, c.generation)).fitness);
-      expect(replayed).toEqual(creatures.map((c) => c.fitness));
-      expect(creatures.some((c) => c.fitness !== 0), 'some creature scored').toBe(true);
-      const best = creatures.reduce((a, b) => (b.fitness > a.fitness ? b : a));
-      evolved = { db, runId: run.id, best: { id: best.id, fitness: best.fitness } };
-    } finally {
-      archive.close();
-    }
+    const run = await evolvedRun();
+    expect(run.engine).toBe('ode');
+    expect(run.world).toBe('authors-ode');
+    expect(run.archived.length).toBe(12);
+    expect(run.replayed).toEqual(run.archived);
+    expect(run.archived.some((f) => f !== 0), 'some creature scored').toBe(true);
   }, 15 * 60_000);
 
-  it('replays ODE creatures in headless Chromium bit for bit as Node scores them', async () => {
-    expect(chromiumAvailable(), 'Chromium (apt-get install chromium)').toBe(true);
+  it.skipIf(SKIP_BROWSER)('replays ODE creatures in headless Chromium bit for bit as Node scores them', async () => {
+    expect(chromiumAvailable(), 'Chromium (apt-get install chromium; UPRIGHT_SKIP_BROWSER=1 skips on purpose)').toBe(true);
     const params = odeParams(1);
     const node: EvaluationResult[] = genomes.slice(0, 4).map((g) => evaluate(engine, g, params));
     const [bundle, browser] = await Promise.all([bundleForBrowser(ENTRY), launchChromium()]);
@@ -164,9 +197,8 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
     }
   }, 120_000);
 
-  it("the viewer replays the run's best ODE creature at /c/RUN/ID to `verified`", async () => {
-    expect(evolved, 'the CLI run above').toBeDefined();
-    const { db, runId, best } = evolved!;
+  it.skipIf(SKIP_BROWSER)("the viewer replays the run's best ODE creature at /c/RUN/ID to `verified`", async () => {
+    const { db, runId, best } = await evolvedRun();
     const [server, browser] = await Promise.all([startArchiveServer({ db, clientDir: await builtClient() }), launchWebGLChromium()]);
     try {
       const page = await browser.newPage();
@@ -233,6 +265,28 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
     } finally {
       delete process.env.UPRIGHT_ODE_ENGINE;
       await server.close();
+    }
+  });
+
+  it('a server started where ODE is not built leaves an interrupted ODE run paused, saying why, instead of scoring it 0', async () => {
+    const db = join(tmp, 'interrupted.db');
+    const archive = Archive.open(db);
+    const run = archive.createRun({ preset: 'quick', seed: 1, params: presetParams('quick', {}, 'authors-ode') });
+    archive.setRunStatus(run.id, 'running');
+    archive.close();
+    process.env.UPRIGHT_ODE_ENGINE = join(tmp, 'no-such-engine.wasm');
+    try {
+      const server = await createServer({ db, port: 0, evaluator: new InlineEvaluator(), clientDir: tmp, gallery: null });
+      try {
+        const r = await call(server.url, 'GET', `/api/runs/${run.id}`);
+        expect(r.body.status).toBe('paused');
+        expect(r.body.note).toMatch(/npm run build:ode/);
+        expect((await call(server.url, 'GET', `/api/runs/${run.id}/creatures`)).body).toEqual([]);
+      } finally {
+        await server.close();
+      }
+    } finally {
+      delete process.env.UPRIGHT_ODE_ENGINE;
     }
   });
 

@@ -1,6 +1,7 @@
 /** `upright resume`: continue a halted run, or breed a run for more generations. */
 import { ExtensionRefused } from '../archive.ts';
 import { UsageError, command, idArgument, intOption, openEvaluator, redisOption, runWithPool, withArchive, workersOption } from './common.ts';
+import { engineMissingFor } from '../node-engine.ts';
 
 export default command({
   name: 'resume',
@@ -22,6 +23,8 @@ export default command({
     await withArchive(values.db, async (archive, db) => {
       const run = archive.getRun(runId);
       if (!run) throw new UsageError(`no run ${runId} in ${db}`);
+      const missing = engineMissingFor(run.params.sim);
+      if (missing) throw new UsageError(missing);
       if (values.generations !== undefined) {
         const g = intOption(values.generations, 'generations', undefined, 1, 100_000);
         try {

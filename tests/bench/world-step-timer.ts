@@ -9,7 +9,9 @@ export interface TimedWorld {
 }
 
 export function timeWorldStep(sim: Simulation): TimedWorld {
-  const world = (sim as unknown as { world: TimedWorld['world'] }).world;
+  // a Rapier creature's physics (shared/simulate.ts's RapierPhysics) holds its world
+  const world = (sim as unknown as { physics: { world?: TimedWorld['world'] } }).physics.world;
+  if (!world || typeof world.step !== 'function') throw new Error('timeWorldStep: not a Rapier simulation');
   const raw = world.step.bind(world);
   let ms = 0;
   world.step = () => {

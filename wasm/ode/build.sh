@@ -59,6 +59,10 @@ em++ -O2 "$simd" "$(compile "$here/engine.c")" "$(compile "$here/world.c")" "$li
   -o "$out/ode-engine.part.wasm" 2> >(grep -v "undefined symbol: ode_fatal" >&2)
 mv "$out/ode-engine.part.wasm" "$out/ode-engine.wasm"
 echo "built $out/ode-engine.wasm ($(wc -c <"$out/ode-engine.wasm") bytes)" >&2
+# runs archived in ODE replay to the bit only in the same module: ode-engine.sha256 pins the project's
+# (emscripten 3.1.6 of Debian bookworm); tests/ode-engine.test.ts fails on another
+(cd "$out" && sha256sum -c --quiet "$here/ode-engine.sha256" >/dev/null 2>&1) ||
+  echo "ode-wasm: WARNING: ode-engine.wasm is not the pinned build ($here/ode-engine.sha256; emcc $(emcc --version | head -1 | grep -o '[0-9][0-9.]*' | head -1)): runs evolved elsewhere in ODE may not replay their scores here" >&2
 [ "${ODE_ORACLE_WASM:-1}" = 0 ] && exit 0
 # the oracle as a Node program (tests/bench/ode-wasm.ts): linked at -O0, the objects being optimised already,
 # since -O2's JavaScript pass needs acorn, which Debian's emscripten lacks
