@@ -58,6 +58,11 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
     await page.getByTestId('preset-select').selectOption('quick');
     expect(await page.getByTestId('param-population').inputValue()).toBe('12');
     expect(await page.getByTestId('param-baseSeconds').inputValue()).toBe('2');
+    // the world authors-ode is ODE's: the engine menu says so, and back in the metric world, Rapier
+    await page.getByTestId('world-select').selectOption('authors-ode');
+    expect(await page.locator('select[name="engine"]').inputValue()).toBe('ode');
+    await page.getByTestId('world-select').selectOption('metric');
+    expect(await page.locator('select[name="engine"]').inputValue()).toBe('rapier');
 
     // a bad value is refused in the page, naming the field, before anything is sent
     await page.getByTestId('param-population').fill('1');
@@ -73,6 +78,8 @@ describe.runIf(chromiumAvailable())('the dashboard', () => {
     const runId = Number(new URL(page.url()).searchParams.get('run'));
     const run = (await call(server.url, 'GET', `/api/runs/${runId}`)).body;
     expect(run).toMatchObject({ preset: 'quick', seed: 21, params: { population: 6, generations: 2 } });
+    // the engine menu showed the preset's own (Rapier, by its absence): it was no change, and none was sent
+    expect(run.params.sim.engine).toBeUndefined();
 
     // record every change of the progress bar and the chart as it happens
     await page.getByTestId('progress').waitFor();

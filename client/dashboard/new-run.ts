@@ -41,7 +41,11 @@ export const FIELDS: readonly Field[] = API_FIELDS.map((f) => {
     group: f.section,
     ...(r.type === 'boolean'
       ? { value: (p: EvolutionParams) => (raw(p) ? 'yes' : 'no'), options: ['no', 'yes'], boolean: true }
-      : { value: (p: EvolutionParams) => (raw(p) ?? null) as number | string | null, options: r.options }),
+      : {
+          // an optional choice left out means its first option (sim.engine: rapier), which the menu shows, so that it is no change
+          value: (p: EvolutionParams) => (raw(p) ?? (r.options && r.optional ? r.options[0] : null)) as number | string | null,
+          options: r.options,
+        }),
     int: r.type === 'int',
     nullable: r.nullable,
     min: b.min ?? b.above,
