@@ -17,7 +17,7 @@
  */
 import { spawnSync } from 'node:child_process';
 import { createHash } from 'node:crypto';
-import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { copyFileSync, cpSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -26,13 +26,14 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { createServer } from '../server/app.ts';
 import { Archive } from '../server/archive.ts';
 import { InlineEvaluator } from '../server/evaluator.ts';
-import { loadNodeEngine, loadNodeEngineFor, readKernelBytes, readOdeBytes } from '../server/node-engine.ts';
+import { BUILT_ODE_ENGINE, loadNodeEngine, loadNodeEngineFor, readKernelBytes, readOdeBytes } from '../server/node-engine.ts';
 import { ODE_ORACLE_WASM, ensureOdeEngineBuilt, odeBuildUnavailable } from '../server/ode-build.ts';
 import { phenotypeOf } from '../server/phenotype.ts';
 import type { OracleOutput } from '../server/oracle.ts';
 import type { Engine } from '../shared/engine.ts';
 import { evaluationParamsFor, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
 import type { Genome } from '../shared/genome.ts';
+import { encodeLinkFragment } from '../shared/links.ts';
 import type { EvaluationParams } from '../shared/params.ts';
 import { randomGenome } from '../shared/random-genome.ts';
 import { Rng } from '../shared/rng.ts';
@@ -43,7 +44,7 @@ import { type Canonical, canonicalize, toExactJson } from './helpers/canonical.t
 import { bundleForBrowser, chromiumAvailable, collectPageErrors, launchChromium, serveStatic } from './helpers/browser.ts';
 import { builtClient } from './helpers/client-build.ts';
 import { launchWebGLChromium, viewerState } from './helpers/viewer-browser.ts';
-import { startArchiveServer } from './helpers/viewer-server.ts';
+import { serveDirectory, startArchiveServer } from './helpers/viewer-server.ts';
 import { call } from './helpers/server.ts';
 
 const unavailable = odeBuildUnavailable();
@@ -129,7 +130,9 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
   });
 
   /** A small run evolved in ODE through the CLI, once, for the tests that look at it. */
-  let evolving: Promise<{ db: string; runId: number; best: { id: number; fitness: number }; replayed: number[]; archived: number[]; engine?: string; world?: string }> | undefined;
+  let evolving:
+    | Promise<{ db: string; runId: number; best: { id: number; fitness: number; genome: Genome; evaluation: EvaluationParams }; replayed: number[]; archived: number[]; engine?: string; world?: string }>
+    | undefined;
   const evolvedRun = () =>
     (evolving ??= (async () => {
       const db = join(tmp, 'ode-run.db');
@@ -146,7 +149,7 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
         return {
           db,
           runId: run.id,
-          best: { id: best.id, fitness: best.fitness },
+          best: { id: best.id, fitness: best.fitness, genome: best.genome, evaluation: evaluationParamsFor(params, best.generation) },
           archived: creatures.map((c) => c.fitness),
           replayed: creatures.map((c) => evaluate(engine, c.genome, evaluationParamsFor(params, c.generation)).fitness),
           engine: params.sim.engine,
@@ -211,6 +214,26 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
     } finally {
       await browser.close();
       await server.close();
+    }
+  }, 180_000);
+
+  it.skipIf(SKIP_BROWSER)("a self-contained link to an ODE creature replays to `verified` from a static copy of the client, with no API", async () => {
+    const { best } = await evolvedRun();
+    // what the client build leaves when ODE is built: the pages, and the engine beside them
+    const copy = join(tmp, 'static-copy');
+    cpSync(await builtClient(), copy, { recursive: true });
+    copyFileSync(BUILT_ODE_ENGINE, join(copy, 'ode-engine.wasm'));
+    const [statics, browser] = await Promise.all([serveDirectory(copy, '/shared/here/'), launchWebGLChromium()]);
+    try {
+      const page = await browser.newPage();
+      const link = encodeLinkFragment({ genome: best.genome, evaluation: best.evaluation, title: 'ODE best', score: best.fitness });
+      await page.goto(`${statics.url}/shared/here/viewer.html#${link}`);
+      expect(await viewerState(page), String(await page.evaluate(() => window.__viewer?.error))).toBe('ready');
+      expect((await page.evaluate(() => window.__viewer!.finish())).status).toBe('verified');
+      expect(await page.getByTestId('replay-score').textContent()).toBe(String(best.fitness));
+    } finally {
+      await browser.close();
+      await statics.close();
     }
   }, 180_000);
 

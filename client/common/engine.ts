@@ -1,8 +1,9 @@
 /**
  * Loads the simulation engines in the browser: the same Rapier build, C
- * kernel and, for an ODE creature, ODE module as the Node workers (the ODE
- * module from the server, GET /api/engines/ode.wasm, since it is built on
- * the machine and not part of the client bundle).
+ * kernel and, for an ODE creature, ODE module as the Node workers. ODE's is
+ * built on the machine, not bundled: the client build copies it beside the
+ * pages when it is built (so a static copy of the client has it too), and
+ * the server serves it at GET /api/engines/ode.wasm, or says how to build it.
  */
 import kernelUrl from '../../wasm/kernel.wasm?url';
 import { type Engine, loadEngine } from '../../shared/engine.ts';
@@ -29,7 +30,7 @@ export function loadBrowserEngine(sim: Pick<SimParams, 'rapierBuild' | 'engine'>
   kernel ??= bytesOf(kernelUrl, 'the kernel');
   kernel.catch(() => (kernel = null));
   if (sim.engine === 'ode') {
-    ode ??= bytesOf(apiUrl('engines/ode.wasm'), "ODE's engine");
+    ode ??= bytesOf(new URL('ode-engine.wasm', document.baseURI).href, "ODE's engine").catch(() => bytesOf(apiUrl('engines/ode.wasm'), "ODE's engine"));
     ode.catch(() => (ode = null));
   }
   const odeBytes = sim.engine === 'ode' ? ode : null;
