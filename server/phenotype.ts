@@ -16,28 +16,17 @@ import { develop } from '../shared/develop.ts';
 import { checkQuality } from '../shared/quality.ts';
 import { buildBrain } from '../shared/brain.ts';
 import { limbMasses } from '../shared/world.ts';
+import type { OdeBox } from '../shared/ode.ts';
 
 export const PHENOTYPE_FORMAT = 'upright-phenotype/1';
 
-export interface PhenotypeBox {
+/** A box as the phenotype prints it: what ODE's world is built from (shared/ode.ts), and its type, inertia and parent anchor. */
+export interface PhenotypeBox extends OdeBox {
   readonly type: LimbType;
-  /** Full extents (m) along the box's own x, y, z. */
-  readonly size: readonly number[];
-  /** Under the world's mass law (sim.massLaw), and the box's principal moments about its own axes. */
-  readonly mass: number;
+  /** The box's principal moments about its own axes (its mass is under the world's mass law, sim.massLaw). */
   readonly inertia: readonly number[];
-  /** Centre at the start, lowest point of the creature at y = 0 (before the drop). */
-  readonly position: readonly number[];
-  /** Orientation at the start, quaternion x, y, z, w (Rapier's order; ODE's is w, x, y, z). */
-  readonly rotation: readonly number[];
-  /** −1 for the root; otherwise the box this one is hinged to (always a lower index). */
-  readonly parent: number;
-  /** Hinge anchor in the parent's frame and in this box's frame; axis (unit) in this box's frame. */
+  /** Hinge anchor in the parent's frame (anchorChild is in this box's frame). */
   readonly anchorParent: readonly number[];
-  readonly anchorChild: readonly number[];
-  readonly axis: readonly number[];
-  /** Hinge angle limits (rad), the child's turn about `axis` relative to the parent, 0 in the initial pose. */
-  readonly limits: readonly number[];
 }
 
 export interface PhenotypeExport {

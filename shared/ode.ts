@@ -23,15 +23,22 @@ export const ODE_WORLD = Object.freeze({
   maxContacts: 4,
 });
 
-/** What a world is built from, per box (the phenotype's fields: shared/develop.ts's limbs, shared/world.ts's masses). */
+/** What a world is built from, per box: a developed limb (shared/develop.ts) with its mass (shared/world.ts); the phenotype's boxes carry the same fields. */
 export interface OdeBox {
+  /** Full extents (m) along the box's own x, y, z. */
   readonly size: readonly number[];
+  /** Under the world's mass law (sim.massLaw). */
   readonly mass: number;
+  /** Centre at the start, the creature's lowest point at y = 0 (before the drop). */
   readonly position: readonly number[];
+  /** Orientation at the start, quaternion x, y, z, w (Rapier's order; ODE's is w, x, y, z). */
   readonly rotation: readonly number[];
+  /** Hinge anchor in this box's frame; axis (unit) in this box's frame. */
   readonly anchorChild: readonly number[];
   readonly axis: readonly number[];
+  /** Hinge angle limits (rad), the child's turn about `axis` relative to the parent, 0 in the initial pose. */
   readonly limits: readonly number[];
+  /** −1 for the root; otherwise the box this one is hinged to (always a lower index). */
   readonly parent: number;
 }
 
