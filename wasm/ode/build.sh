@@ -32,20 +32,27 @@ src="$out/ode-$version"
 # WebAssembly's 128-bit SIMD (every browser since 2021, Node 16 on): ODE's step 12% faster, and the same bits
 # (the vectorised operations are the same IEEE operations in the same order: tests/bench/ode-engine.ts --vs)
 simd=-msimd128
+# ODE's assertion messages hold __FILE__: mapped to a fixed name, the module's bytes do not depend on
+# where the checkout is (ode-engine.sha256 pins them)
+prefix="-ffile-prefix-map=$src=ode-$version"
 lib="$out/lib-simd"
-if [ ! -f "$lib/libode.a" ]; then
+# the build's flags, without the checkout's path: a library built with others is built again
+stamp="simd128 file-prefix-map"
+if [ ! -f "$lib/libode.a" ] || [ "$(cat "$lib/flags" 2>/dev/null)" != "$stamp" ]; then
+  rm -rf "$lib"
   mkdir -p "$lib"
   # double precision, as Debian's libode; no trimesh, threads, demos or tests: boxes on a plane need none
-  (cd "$lib" && CFLAGS="$simd" CXXFLAGS="$simd" emcmake cmake "$src" -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=OFF -DODE_DOUBLE_PRECISION=ON \
+  (cd "$lib" && CFLAGS="$simd $prefix" CXXFLAGS="$simd $prefix" emcmake cmake "$src" -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=OFF -DODE_DOUBLE_PRECISION=ON \
     -DODE_WITH_DEMOS=OFF -DODE_WITH_TESTS=OFF -DODE_WITH_OPCODE=OFF -DODE_NO_THREADING_INTF=ON \
     -DODE_NO_BUILTIN_THREADING_IMPL=ON >cmake.log)
   # ODE's generated config.h knows no WebAssembly platform (Linux's definitions serve) and takes
   # the build machine's x86 for the target's (PENTIUM selects an x86 timer)
   sed -i 's/^#error "Need some help identifying the platform!"/#define ODE_PLATFORM_LINUX/; s/^#define PENTIUM 1$//' "$lib/ode/src/config.h"
   (cd "$lib" && emmake make -j"$(nproc)" >make.log)
+  echo "$stamp" >"$lib/flags"
 fi
 # -ffp-contract=off as every other build of the kernel (wasm/build.sh, ../oracle/build.sh)
-flags=(-O2 "$simd" -std=c11 -D_DEFAULT_SOURCE -ffp-contract=off -DdIDEDOUBLE -I "$lib/include" -I "$src/include")
+flags=(-O2 "$simd" "$prefix" -std=c11 -D_DEFAULT_SOURCE -ffp-contract=off -DdIDEDOUBLE -I "$lib/include" -I "$src/include")
 compile() { # FILE: its object in $lib, rebuilt when the source is newer
   local o="$lib/$(basename "$1" .c).o"
   [ "$o" -nt "$1" ] && [ "$o" -nt "$here/world.h" ] || emcc "${flags[@]}" -c "$1" -o "$o"
