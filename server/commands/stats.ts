@@ -32,9 +32,8 @@ export default command({
     const engine = values.engine ?? (worldParams.sim.engine === 'ode' ? 'ode-wasm' : 'rapier');
     if (engine !== 'rapier' && engine !== 'ode' && engine !== 'ode-wasm') throw new UsageError(`--engine must be rapier, ode-wasm or ode, got "${engine}"`);
     // the pool evaluates in the parameters' own engine
-    const sim: EvolutionParams['sim'] = { ...worldParams.sim, engine: engine === 'ode-wasm' ? 'ode' : undefined };
-    if (sim.engine === undefined) delete (sim as { engine?: unknown }).engine;
-    const params: EvolutionParams = { ...worldParams, sim };
+    const { engine: _own, ...rapierSim } = worldParams.sim;
+    const params: EvolutionParams = { ...worldParams, sim: engine === 'ode-wasm' ? { ...rapierSim, engine: 'ode' } : rapierSim };
     const missing = engineMissingFor(params.sim);
     if (missing) throw new UsageError(`--engine ode-wasm: ${missing}`);
     const kernel = await loadNodeKernel();
