@@ -54,7 +54,6 @@ interface OdeExports {
   owx_vel(h: number): number;
   owx_touching(h: number): number;
   owx_advance(h: number, dt: number): number;
-  owx_messages(h: number): number;
   owx_contact_points(h: number): number;
   owx_destroy(h: number): void;
 }
@@ -207,12 +206,6 @@ export class OdeWorld {
     const v = this.velView;
     for (let i = 1; i < this.boxes; i++) v[i] = vel[i];
     if (!this.inst.x.owx_advance(this.h, dt)) throw new OdeFailure('dWorldStep failed (out of memory)');
-  }
-
-  /** ODE's warnings while this world stepped (e.g. "LCP internal error", which do not stop a step). */
-  get messages(): number {
-    this.live();
-    return this.inst.x.owx_messages(this.h);
   }
 
   free(): void {
