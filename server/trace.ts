@@ -55,6 +55,8 @@ export interface Trace {
     torsoFlips: number;
     /** The gait class and its figures (shared/gait.ts). */
     gait: GaitSummary;
+    /** Warnings the engine gave while simulating it (ODE's messages, e.g. "LCP internal error"; Rapier gives none). */
+    engineWarnings: number;
   };
   result: EvaluationResult;
 }
@@ -104,7 +106,7 @@ export function traceCreature(engine: Engine, genome: Genome, params: Evaluation
     } while (sim.step());
     if (lastStep && lastSampled !== sim.stepIndex) sample(lastStep); // always end on the last step
     const g = gait.summary();
-    return { z0: gait.headStart, strictThreshold: params.fitness.strictThreshold === true, sampleSteps: every, sampleSeconds: every * dt, samples, summary: { airborne: g.airborne, torsoFlips: g.torsoFlips, gait: g }, result: sim.result() };
+    return { z0: gait.headStart, strictThreshold: params.fitness.strictThreshold === true, sampleSteps: every, sampleSeconds: every * dt, samples, summary: { airborne: g.airborne, torsoFlips: g.torsoFlips, gait: g, engineWarnings: sim.engineWarnings() }, result: sim.result() };
   } finally {
     sim.dispose();
   }
@@ -122,8 +124,9 @@ export function formatTrace(trace: Trace): string {
   const above = trace.summary.gait.headCounted;
   // a preset's rules (footing, head on top, a step's motion) can refuse steps the head alone would count
   const scored = g.headAboveFraction === above ? '' : ` (${pct(g.headAboveFraction)} of the time scored, by the fitness's rules)`;
+  const warned = trace.summary.engineWarnings ? `; the engine gave ${trace.summary.engineWarnings} warnings` : '';
   const lines = [
-    `head above the threshold ${pct(above)} of the time${scored}; airborne ${pct(airborne)}; torso turned over ${torsoFlips} times; head travelled ${g.distance.toFixed(2)} m`,
+    `head above the threshold ${pct(above)} of the time${scored}; airborne ${pct(airborne)}; torso turned over ${torsoFlips} times; head travelled ${g.distance.toFixed(2)} m${warned}`,
     describeGait(trace.summary.gait),
     `z0 ${trace.z0.toFixed(3)} m; threshold ${(trace.samples[0]?.threshold ?? NaN).toFixed(3)} m; counted while height ${trace.strictThreshold ? '>' : '≥'} the threshold; a sample every ${trace.sampleSteps} steps (${+trace.sampleSeconds.toFixed(6)} s); top: the highest box; ground: boxes on the ground (H head, T torso, L limb)`,
     '     t      x  height      z  h/z0  counted  limbs  body  speed  top  ground',

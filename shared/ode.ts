@@ -55,6 +55,7 @@ interface OdeExports {
   owx_touching(h: number): number;
   owx_advance(h: number, dt: number): number;
   owx_contact_points(h: number): number;
+  owx_messages(h: number): number;
   owx_destroy(h: number): void;
 }
 
@@ -206,6 +207,12 @@ export class OdeWorld {
     const v = this.velView;
     for (let i = 1; i < this.boxes; i++) v[i] = vel[i];
     if (!this.inst.x.owx_advance(this.h, dt)) throw new OdeFailure('dWorldStep failed (out of memory)');
+  }
+
+  /** How many warnings ODE has given while stepping this world (e.g. "LCP internal error"): the oracle reports them too. */
+  warnings(): number {
+    this.live();
+    return this.inst.x.owx_messages(this.h);
   }
 
   free(): void {

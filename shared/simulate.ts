@@ -104,6 +104,8 @@ interface CreaturePhysics {
   drive(out: Float64Array): void;
   /** One step of the creature's own world (a shared world is stepped by its owner). */
   step(): void;
+  /** Warnings the engine has given while stepping this creature (ODE's messages; Rapier gives none). */
+  warnings(): number;
   dispose(): void;
 }
 
@@ -162,6 +164,10 @@ class RapierPhysics implements CreaturePhysics {
     this.world.step();
   }
 
+  warnings(): number {
+    return 0;
+  }
+
   dispose(): void {
     if (this.ownsWorld) this.world.free();
     else for (const b of this.bodies) b.setEnabled(false);
@@ -190,6 +196,10 @@ class OdePhysics implements CreaturePhysics {
   step(): void {
     // the motors hold their last targets; before the first drive(), 0 (as built)
     this.world.advance(this.targets ?? new Float64Array(this.world.boxes), this.dt);
+  }
+
+  warnings(): number {
+    return this.world.warnings();
   }
 
   dispose(): void {
@@ -571,6 +581,11 @@ export class Simulation {
       schedule: this.schedule,
       earlyStopped: this.earlyStopped,
     };
+  }
+
+  /** Warnings the engine has given so far for this creature (ODE's messages, e.g. "LCP internal error"; 0 in Rapier). */
+  engineWarnings(): number {
+    return this.physics.warnings();
   }
 
   /** Frees the kernel context, and the world if it is this creature's own; in a shared world its bodies are disabled, never removed (removal changes the other creatures' bits). */

@@ -29,6 +29,7 @@ import { InlineEvaluator } from '../server/evaluator.ts';
 import { BUILT_ODE_ENGINE, loadNodeEngine, loadNodeEngineFor, readKernelBytes, readOdeBytes } from '../server/node-engine.ts';
 import { ODE_ORACLE_WASM, ensureOdeEngineBuilt, odeBuildUnavailable } from '../server/ode-build.ts';
 import { phenotypeOf } from '../server/phenotype.ts';
+import { formatTrace, traceCreature } from '../server/trace.ts';
 import type { OracleOutput } from '../server/oracle.ts';
 import type { Engine } from '../shared/engine.ts';
 import { evaluationParamsFor, evolutionParamsSchema, presetParams } from '../shared/evolution.ts';
@@ -99,6 +100,20 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
     }
     // real simulations: whole evaluations, and scores that differ from one another
     expect(new Set(compared.map((c) => c.split(': ')[1])).size).toBeGreaterThan(5);
+  });
+
+  it("counts ODE's warnings as the oracle does, in the trace; Rapier gives none", () => {
+    const params = odeParams(2);
+    const counts = genomes.slice(0, 4).map((g) => {
+      const t = traceCreature(engine, g, params, 10);
+      expect(t.summary.engineWarnings).toBe(wasmOracle(g, params, engine).odeMessages);
+      return t.summary.engineWarnings;
+    });
+    // seed 31's creature 2 rests a box flat on four corner contacts: one "LCP internal error"
+    expect(counts.some((n) => n > 0), `warnings ${counts}`).toBe(true);
+    expect(formatTrace(traceCreature(engine, genomes[2], params, 10))).toMatch(/the engine gave \d+ warnings/);
+    const rapier = worldEvaluationParams('authors', { fitness: { baseSeconds: 2 }, generation: 0 });
+    expect(traceCreature(engine, genomes[2], rapier, 10).summary.engineWarnings).toBe(0);
   });
 
   it('is the pinned build (wasm/ode/ode-engine.sha256): runs evolved in ODE elsewhere replay here', () => {

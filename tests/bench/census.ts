@@ -13,11 +13,11 @@ for (const { creature: c, params } of bests) {
   const t = traceCreature(engine, c.genome, params, 1);
   const g = t.summary.gait;
   const exact = t.result.fitness === c.fitness;
-  rows.push({ generation: c.generation, id: c.id, fitness: c.fitness, exact, ...g });
+  rows.push({ generation: c.generation, id: c.id, fitness: c.fitness, exact, engineWarnings: t.summary.engineWarnings, ...g });
   if (!json) {
     const pct = (x: number) => `${Math.round(100 * x)}%`;
     console.log(
-      `gen ${String(c.generation).padStart(3)}  #${c.id}  f ${c.fitness.toFixed(2).padStart(8)}  ${g.class.padEnd(8)} head on top ${pct(g.headHighest)}, counted ${pct(g.headCounted)}, limbs only ${pct(g.limbsOnly)}, pair ${pct(g.carried)} (both ${pct(g.pairBoth)}, one ${pct(g.pairSingle)}), body down ${pct(g.bodyDown)}, airborne ${pct(g.airborne)}, flips ${g.torsoFlips}, ${g.distance.toFixed(2)} m / body ${g.bodyLength.toFixed(2)} m${exact ? '' : '  (replay differs!)'}`,
+      `gen ${String(c.generation).padStart(3)}  #${c.id}  f ${c.fitness.toFixed(2).padStart(8)}  ${g.class.padEnd(8)} head on top ${pct(g.headHighest)}, counted ${pct(g.headCounted)}, limbs only ${pct(g.limbsOnly)}, pair ${pct(g.carried)} (both ${pct(g.pairBoth)}, one ${pct(g.pairSingle)}), body down ${pct(g.bodyDown)}, airborne ${pct(g.airborne)}, flips ${g.torsoFlips}, ${g.distance.toFixed(2)} m / body ${g.bodyLength.toFixed(2)} m${t.summary.engineWarnings ? `, ${t.summary.engineWarnings} engine warnings` : ''}${exact ? '' : '  (replay differs!)'}`,
     );
   }
 }
