@@ -26,7 +26,27 @@ async function bytesOf(url: string, what: string): Promise<ArrayBuffer> {
   return r.arrayBuffer();
 }
 
+/**
+ * One engine per Rapier build and physics engine for the page: the dashboard
+ * films many creatures one after another, and compiling the modules again
+ * for each costs more than filming a short one. Sharing is safe: every
+ * creature has its own worlds and kernel context (as in a Node worker).
+ */
+const engines = new Map<string, Promise<Engine>>();
+
 export function loadBrowserEngine(sim: Pick<SimParams, 'rapierBuild' | 'engine'>): Promise<Engine> {
+  const key = `${sim.rapierBuild}|${sim.engine ?? 'rapier'}`;
+  let engine = engines.get(key);
+  if (!engine) {
+    engine = loadFresh(sim);
+    engines.set(key, engine);
+    // a failure (e.g. ODE not built yet) is not cached: the next creature tries again
+    engine.catch(() => engines.delete(key));
+  }
+  return engine;
+}
+
+function loadFresh(sim: Pick<SimParams, 'rapierBuild' | 'engine'>): Promise<Engine> {
   kernel ??= bytesOf(kernelUrl, 'the kernel');
   kernel.catch(() => (kernel = null));
   if (sim.engine === 'ode') {
