@@ -104,14 +104,15 @@ describe.skipIf(unavailable)('ODE as the evolution engine', () => {
 
   it("counts ODE's warnings as the oracle does, in the trace; Rapier gives none", () => {
     const params = odeParams(2);
-    const counts = genomes.slice(0, 4).map((g) => {
+    const traces = genomes.slice(0, 4).map((g) => {
       const t = traceCreature(engine, g, params, 10);
       expect(t.summary.engineWarnings).toBe(wasmOracle(g, params, engine).odeMessages);
-      return t.summary.engineWarnings;
+      return t;
     });
+    const counts = traces.map((t) => t.summary.engineWarnings);
     // seed 31's creature 2 rests a box flat on four corner contacts: one "LCP internal error"
     expect(counts.some((n) => n > 0), `warnings ${counts}`).toBe(true);
-    expect(formatTrace(traceCreature(engine, genomes[2], params, 10))).toMatch(/the engine gave \d+ warnings/);
+    expect(formatTrace(traces[2])).toMatch(/the engine gave \d+ warnings/);
     const rapier = worldEvaluationParams('authors', { fitness: { baseSeconds: 2 }, generation: 0 });
     expect(traceCreature(engine, genomes[2], rapier, 10).summary.engineWarnings).toBe(0);
   });
