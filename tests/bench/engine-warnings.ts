@@ -36,8 +36,7 @@ for (const { creature: c, params } of bests) {
       speeds.push(fastest);
       // a warning counted now was given by the physics step that led to this state
       for (const w = sim.engineWarnings(); seen < w; seen++) at.push(sim.stepIndex);
-    } while (sim.step());
-    for (const w = sim.engineWarnings(); seen < w; seen++) at.push(sim.stepIndex);
+    } while (sim.step()); // false without stepping the world: the last state was read above
   } finally {
     sim.dispose();
   }
