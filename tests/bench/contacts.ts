@@ -34,8 +34,11 @@ const from = Number(values.from ?? 1);
 const to = Number(values.to ?? Infinity);
 const every = Number(values.every ?? 10);
 const sample = Number(values.sample ?? 15);
-for (const [name, v] of [['--from', from], ['--every', every], ['--sample', sample]] as const) {
-  if (!Number.isInteger(v) || v < 1) throw new Error(`${name} must be a whole number ≥ 1 (generation 0 has no previous generation to time against), got ${v}`);
+// generation 0 has no previous generation to time its wall against
+if (!Number.isInteger(from) || from < 1) throw new Error(`--from must be a generation ≥ 1, got ${values.from}`);
+if (!(Number.isInteger(to) || to === Infinity) || to < from) throw new Error(`--to must be a generation ≥ --from, got ${values.to}`);
+for (const [name, v] of [['--every', every], ['--sample', sample]] as const) {
+  if (!Number.isInteger(v) || v < 1) throw new Error(`${name} must be a whole number ≥ 1, got ${v}`);
 }
 const stats = new Map(archive.generationStats(runId).map((s) => [s.generation, s]));
 const kernel = await loadNodeKernel();
@@ -48,6 +51,7 @@ for (let g = from; g <= to && stats.get(g)?.complete; g += every) {
   const simulated = all.reduce((s, c) => s + c.simSeconds, 0);
   const wall = prev ? (Date.parse(stats.get(g)!.updatedAt) - Date.parse(prev.updatedAt)) / 1000 : NaN;
   const picked = all.filter((c) => c.index % sample === 0);
+  if (!picked.length) throw new Error(`generation ${g} has no new creature whose index is a multiple of ${sample}: take a smaller --sample`);
   const t0 = performance.now();
   const out = await oracleEvaluate(
     picked.map((c) => c.genome),
