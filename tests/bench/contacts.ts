@@ -15,34 +15,19 @@
  * N. Contact points are deterministic; the oracle's µs per step is not (it is
  * timed on whatever else the machine is doing).
  */
-import { parseArgs } from 'node:util';
-import { Archive } from '../../server/archive.ts';
 import { loadNodeKernel } from '../../server/node-engine.ts';
 import { oracleEvaluate } from '../../server/oracle.ts';
-import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
+import { evaluationParamsFor } from '../../shared/evolution.ts';
 import { oracleParams } from '../../shared/worlds.ts';
+import { openRun } from './run-bests.ts';
 
-const { values } = parseArgs({
-  options: { db: { type: 'string' }, run: { type: 'string' }, from: { type: 'string' }, to: { type: 'string' }, every: { type: 'string' }, sample: { type: 'string' }, json: { type: 'boolean' } },
-});
-const archive = Archive.open(values.db ?? 'data/upright.db');
-const runId = Number(values.run ?? 1);
-const run = archive.getRun(runId);
-if (!run) throw new Error(`no run ${runId}`);
-const params = evolutionParamsSchema.parse(run.params);
-const from = Number(values.from ?? 1);
-const to = Number(values.to ?? Infinity);
-const every = Number(values.every ?? 10);
-const sample = Number(values.sample ?? 15);
+const { archive, runId, params, from, to, every, json, options } = openRun({ sample: { type: 'string' } }, { from: 1, every: 10 });
+const sample = Number(options.sample ?? 15);
 // generation 0 has no previous generation to time its wall against
-if (!Number.isInteger(from) || from < 1) throw new Error(`--from must be a generation ≥ 1, got ${values.from}`);
-if (!(Number.isInteger(to) || to === Infinity) || to < from) throw new Error(`--to must be a generation ≥ --from, got ${values.to}`);
-for (const [name, v] of [['--every', every], ['--sample', sample]] as const) {
-  if (!Number.isInteger(v) || v < 1) throw new Error(`${name} must be a whole number ≥ 1, got ${v}`);
-}
+if (from < 1) throw new Error(`--from must be a generation ≥ 1, got ${from}`);
+if (!Number.isInteger(sample) || sample < 1) throw new Error(`--sample must be a whole number ≥ 1, got ${options.sample}`);
 const stats = new Map(archive.generationStats(runId).map((s) => [s.generation, s]));
 const kernel = await loadNodeKernel();
-const json = values.json === true;
 const mean = (xs: number[]) => xs.reduce((a, b) => a + b, 0) / xs.length;
 const rows = [];
 for (let g = from; g <= to && stats.get(g)?.complete; g += every) {
