@@ -1,6 +1,8 @@
 /**
- * Every generation's best creature of one archived run, with what it takes to
- * replay it: the shared opening of the per-run bench scripts (census.ts, feet.ts).
+ * The shared opening of the per-run bench scripts: openRun reads the options
+ * and opens one archived run (contacts.ts); openRunBests adds every
+ * generation's best creature with what it takes to replay it (census.ts,
+ * feet.ts, stride.ts, rescore-bests.ts, …).
  */
 import { parseArgs } from 'node:util';
 import { Archive } from '../../server/archive.ts';
