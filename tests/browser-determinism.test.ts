@@ -158,7 +158,8 @@ describe.skipIf(SKIP)('Node vs headless Chromium: bit-identical evaluations', ()
     if (ode) server!.add('/ode-engine.wasm', { type: 'application/wasm', body: readOdeBytes() });
     const browserJson = await inPage('runJobs', `${server!.url}/kernel.wasm`, toExactJson(jobs.map(({ genome, params }) => ({ genome, params }))), ode ? `${server!.url}/ode-engine.wasm` : undefined);
     expectBitIdentical('the shipped gallery', node, JSON.parse(browserJson) as Canonical);
-  });
+    // 104 s on a quiet machine with paper-a in ODE's 57.5 s best among them: room for a loaded one
+  }, 600_000);
 
   // The full default evaluation length here: fewer genomes, longer trajectories.
   it.each(RAPIER_BUILDS)(`evaluates ${GENOMES_PER_BUILD} genomes bit-identically with build %s`, async (build) => {
