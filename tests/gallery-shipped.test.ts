@@ -51,9 +51,10 @@ describe('the shipped gallery', () => {
 
   it('samples only the runs past the budget, evenly, always with the last generation', () => {
     for (const run of shipped.runs) {
+      const params = evolutionParamsSchema.parse(run.params);
       const featured = run.creatures.filter((c) => c.featured !== null);
       const { creatures, every } = featuredToReplay(run);
-      const cost = featured.reduce((a, c) => a + replayCost(run, c), 0);
+      const cost = featured.reduce((a, c) => a + replayCost(params, c), 0);
       if (every === null) expect(creatures, run.title).toEqual(featured);
       else {
         expect(cost, run.title).toBeGreaterThan(REPLAY_BUDGET);
@@ -64,10 +65,11 @@ describe('the shipped gallery', () => {
     }
     // a long run under a fifth of its cost: every k-th generation's best within that budget, generation 0 and the last among them
     const long = shipped.runs.reduce((a, b) => (b.generations.length > a.generations.length ? b : a));
-    const whole = long.creatures.filter((c) => c.featured !== null).reduce((a, c) => a + replayCost(long, c), 0);
+    const longParams = evolutionParamsSchema.parse(long.params);
+    const whole = long.creatures.filter((c) => c.featured !== null).reduce((a, c) => a + replayCost(longParams, c), 0);
     const { creatures, every } = featuredToReplay(long, whole / 5);
     expect(every).toBeGreaterThanOrEqual(2);
-    expect(creatures.reduce((a, c) => a + replayCost(long, c), 0)).toBeLessThanOrEqual(whole / 5);
+    expect(creatures.reduce((a, c) => a + replayCost(longParams, c), 0)).toBeLessThanOrEqual(whole / 5);
     const gens = creatures.map((c) => c.generation);
     expect(gens).toContain(0);
     expect(gens).toContain(long.generations.length - 1);

@@ -12,9 +12,8 @@ import { parseArgs } from 'node:util';
 import { readGallery, DEFAULT_GALLERY } from '../../server/gallery.ts';
 import { evaluationParamsFor, evolutionParamsSchema } from '../../shared/evolution.ts';
 import { evaluate } from '../../shared/simulate.ts';
-import { compareScores } from '../../client/viewer/verify.ts';
 import { engineFor } from '../helpers/engine.ts';
-import { featuredToReplay } from '../helpers/gallery-replay.ts';
+import { featuredToReplay, replaysExactly } from '../helpers/gallery-replay.ts';
 
 const { values } = parseArgs({ options: { run: { type: 'string' }, file: { type: 'string' } } });
 const { gallery } = readGallery(values.file ?? DEFAULT_GALLERY);
@@ -29,12 +28,7 @@ for (const run of runs) {
   let exact = 0;
   for (const c of all) {
     const r = evaluate(e, c.genome, evaluationParamsFor(params, c.generation));
-    const same =
-      compareScores(c, r).verdict === 'verified' &&
-      [r.fitness, r.area, r.damage, r.steps].every((x, i) => x === [c.fitness, c.area, c.damage, c.steps][i]) &&
-      JSON.stringify(r.gait) === JSON.stringify(c.gait) &&
-      JSON.stringify(r.flags) === JSON.stringify(c.flags);
-    if (same) exact++;
+    if (replaysExactly(c, r)) exact++;
     else console.log(`  differs: ${c.featured} (generation ${c.generation}, index ${c.index})`);
   }
   bad += all.length - exact;

@@ -7,32 +7,41 @@
  * is replayed by `tests/bench/gallery-replay.ts`.
  */
 import type { GalleryCreature, GalleryRun } from '../../shared/gallery.ts';
-import { evolutionParamsSchema, evaluationParamsFor } from '../../shared/evolution.ts';
+import { evolutionParamsSchema, type EvolutionParams } from '../../shared/evolution.ts';
 import { scheduleFor } from '../../shared/params.ts';
-
-type Featured = GalleryCreature;
+import type { EvaluationResult } from '../../shared/simulate.ts';
+import { canonicalize } from './canonical.ts';
 
 /** ODE costs ≈ 2–3× Rapier per physics step (docs/PERFORMANCE.md). */
 const ODE_STEP_WEIGHT = 2.5;
 /** In Rapier steps: the dearest run replayed whole, paper-a in the authors' world (≈ 0.9 M), with room. */
 export const REPLAY_BUDGET = 1_000_000;
 
-export function replayCost(run: GalleryRun, c: Featured): number {
-  const p = evaluationParamsFor(evolutionParamsSchema.parse(run.params), c.generation);
-  const steps = scheduleFor(p.fitness, c.generation).seconds / p.sim.dt;
-  return steps * (p.sim.engine === 'ode' ? ODE_STEP_WEIGHT : 1);
+export function replayCost(params: EvolutionParams, c: GalleryCreature): number {
+  const steps = scheduleFor(params.fitness, c.generation).seconds / params.sim.dt;
+  return steps * (params.sim.engine === 'ode' ? ODE_STEP_WEIGHT : 1);
+}
+
+/** The stored result's parts a replay must give again, bit for bit (-0, NaN and the last ulp count). */
+const resultBits = (x: Pick<EvaluationResult, 'fitness' | 'area' | 'damage' | 'steps' | 'gait'> & { flags: readonly string[] }) =>
+  JSON.stringify(canonicalize({ fitness: x.fitness, area: x.area, damage: x.damage, steps: x.steps, gait: x.gait, flags: x.flags }));
+
+export function replaysExactly(c: GalleryCreature, r: EvaluationResult): boolean {
+  return resultBits(c) === resultBits(r);
 }
 
 const sum = (xs: number[]) => xs.reduce((a, b) => a + b, 0);
 
-export function featuredToReplay(run: GalleryRun, budget = REPLAY_BUDGET): { creatures: Featured[]; every: number | null } {
+export function featuredToReplay(run: GalleryRun, budget = REPLAY_BUDGET): { creatures: GalleryCreature[]; every: number | null } {
+  const params = evolutionParamsSchema.parse(run.params);
+  const cost = (cs: GalleryCreature[]) => sum(cs.map((c) => replayCost(params, c)));
   const featured = run.creatures.filter((c) => c.featured !== null);
-  if (sum(featured.map((c) => replayCost(run, c))) <= budget) return { creatures: featured, every: null };
+  if (cost(featured) <= budget) return { creatures: featured, every: null };
   const bests = featured.filter((c) => c.featured!.startsWith('best of generation'));
   const last = Math.max(...bests.map((c) => c.generation));
   for (let k = 1; ; ) {
     const pick = bests.filter((c) => c.generation % k === 0 || c.generation === last);
-    if (sum(pick.map((c) => replayCost(run, c))) <= budget || pick.length <= 2) return { creatures: pick, every: k };
+    if (cost(pick) <= budget || pick.length <= 2) return { creatures: pick, every: k };
     k = nextStride(k);
   }
 }
