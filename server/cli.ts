@@ -21,6 +21,8 @@ function synopsis(c: Command, form?: 1): string[] {
 }
 
 const HELP_COLUMN = 40;
+/** Where an option's help starts in `help COMMAND`, after the two-space indent. */
+const OPTION_COLUMN = 24;
 const WIDTH = 110;
 
 /** A usage entry: the synopsis, broken between options and continued under the first one, then what it does. */
@@ -58,7 +60,10 @@ function commandUsage(c: Command): string {
   lines.push('', ...[...c.help, ...(c.formHelp ?? [])].map((h) => `  ${h}`), '', 'options:');
   for (const [name, o] of Object.entries(c.options)) {
     const flag = o.type === 'boolean' ? `--${name}` : `--${name} ${o.value ?? 'VALUE'}`;
-    lines.push(`  ${flag.padEnd(24)}${o.help}${o.multiple ? ' (repeatable)' : ''}`);
+    const text = `${o.help}${o.multiple ? ' (repeatable)' : ''}`;
+    // a flag too long for its column gets its help on the next line, so the two never run together
+    if (flag.length + 2 > OPTION_COLUMN) lines.push(`  ${flag}`, `  ${''.padEnd(OPTION_COLUMN)}${text}`);
+    else lines.push(`  ${flag.padEnd(OPTION_COLUMN)}${text}`);
   }
   return lines.join('\n');
 }

@@ -61,6 +61,19 @@ describe('upright COMMAND --help', () => {
     expect(bogus.code).toBe(2);
     expect(bogus.err).toMatch(/Unknown option '--bogus'.*\(upright random --help lists its options\)\n$/s);
   });
+
+  it("sets every command's options apart from their help, even a flag longer than its column", () => {
+    const commands = run(['help']).out.split('\n').filter((l) => /^  [a-z]/.test(l)).map((l) => l.trim().split(' ')[0]);
+    expect(commands).toContain('stats');
+    for (const cmd of new Set(commands)) {
+      const opts = run(['help', cmd]).out.split('\noptions:\n')[1] ?? '';
+      for (const line of opts.split('\n').filter((l) => l.startsWith('  --'))) {
+        expect(line, `${cmd}: ${line}`).toMatch(/^  --\S+( [^ ]+)?(  |$)/);
+      }
+    }
+    const engine = run(['help', 'stats']).out.split('\n').findIndex((l) => l.startsWith('  --engine '));
+    expect(run(['help', 'stats']).out.split('\n')[engine + 1]).toMatch(/^ {26}the physics engine/);
+  });
 });
 
 describe('upright evaluate', () => {
