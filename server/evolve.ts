@@ -147,11 +147,20 @@ function finishGeneration(o: EvolveOptions, params: EvolutionParams, g: number, 
 }
 
 /** Evaluates jobs through the evaluator, stopping early (false) when the run is asked to pause. */
-async function evaluateAll(o: EvolveOptions, jobs: EvalJob[], onResult: (x: EvalOutcome) => void): Promise<boolean> {
+async function evaluateAll(o: EvolveOptions, jobs: EvalJob[], onResult: (x: EvalOutcome) => void, signal: AbortSignal | undefined = o.signal): Promise<boolean> {
   if (jobs.length === 0) return true;
-  await o.evaluator.map(jobs, onResult, o.signal);
+  await o.evaluator.map(jobs, onResult, signal);
   return !o.signal?.aborted;
 }
+
+/**
+ * Screening tries per evaluation slot in one batch. Between batches the pool
+ * drains: with 8 a slot (128 tries of ODE creatures on two threads), one of
+ * the two threads stood idle ≈ 11% of the time (docs/PERFORMANCE.md,
+ * "Screening batches"). A batch that reaches N acceptances is cut short, so a
+ * long one wastes nothing at the end.
+ */
+export const SCREENING_TRIES_PER_SLOT = 64;
 
 async function generationZero(o: EvolveOptions, params: EvolutionParams, seed: number): Promise<boolean> {
   const { archive, runId, kernel } = o;
@@ -174,20 +183,24 @@ async function generationZero(o: EvolveOptions, params: EvolutionParams, seed: n
   const minScore = params.minScore;
   let accepted = archive.countCreatures(runId, 0);
   let nextTry = archive.screeningCount(runId);
-  const batchSize = Math.max(8, o.evaluator.concurrency * 8);
+  const batchSize = Math.max(8, o.evaluator.concurrency * SCREENING_TRIES_PER_SLOT);
   const eta = new Eta(accepted);
   while (accepted < N) {
     if (nextTry >= params.maxScreeningTries) {
       throw new Error(`generation 0 screening reached ${params.maxScreeningTries} tries with ${accepted} of ${N} accepted (minScore ${minScore})`);
     }
     const batch: { t: number; child: Child }[] = [];
-    for (let t = nextTry; t < nextTry + batchSize; t++) batch.push({ t, child: random(t) });
+    for (let t = nextTry; t < Math.min(nextTry + batchSize, params.maxScreeningTries); t++) batch.push({ t, child: random(t) });
+    // the batch stops when the N-th creature is accepted; a pause stops it too (o.signal)
+    const enough = new AbortController();
+    const signal = o.signal ? AbortSignal.any([o.signal, enough.signal]) : enough.signal;
     const results = new Map<number, { result: EvaluationResult; attempts: number }>();
     let committed = nextTry;
     const commitReady = () => {
       // commit the longest prefix of finished tries, in order
       while (accepted < N && results.has(committed)) {
         const { result, attempts } = results.get(committed)!;
+        results.delete(committed);
         const { child } = batch[committed - nextTry];
         archive.transaction(() => {
           if (passes(result, minScore)) archive.insertCreature(creatureInput(runId, 0, accepted, child, result, attempts));
@@ -196,6 +209,7 @@ async function generationZero(o: EvolveOptions, params: EvolutionParams, seed: n
         if (passes(result, minScore)) accepted++;
         committed++;
       }
+      if (accepted >= N) enough.abort();
     };
     const ok = await evaluateAll(
       o,
@@ -212,6 +226,7 @@ async function generationZero(o: EvolveOptions, params: EvolutionParams, seed: n
         commitReady();
         o.onProgress?.({ runId, phase: 'screening', generation: 0, tried: committed, accepted, target: N, etaSeconds: eta.seconds(accepted, N) });
       },
+      signal,
     );
     if (!ok) return false;
     nextTry = committed;

@@ -81,6 +81,32 @@ describe('evolution', () => {
     archive.close();
   });
 
+  it('a screening batch stops at the N-th acceptance: no try past it is evaluated, and the archive is the same as with small batches', async () => {
+    const params = presetParams('quick', { population: 4, elite: 1, generations: 1, minScore: 0.01 });
+    const screen = async (name: string, concurrency: number) => {
+      const archive = Archive.open(join(dir, name));
+      const run = archive.createRun({ preset: 'quick', seed: 4, params });
+      const inline = new InlineEvaluator();
+      const tried: string[] = [];
+      // a batch is SCREENING_TRIES_PER_SLOT tries a slot: concurrency 1 gives 64, and 1/8 gives the minimum, 8
+      const counting: Evaluator = {
+        concurrency,
+        close: () => inline.close(),
+        map: (jobs, onResult, signal) => inline.map(jobs, (x) => (x.key.includes(':0:try') && tried.push(x.key), onResult(x)), signal),
+      };
+      await evolve({ archive, evaluator: counting, kernel, runId: run.id });
+      const screeningTries = archive.generationStats(run.id)[0].screeningTries!;
+      archive.close();
+      return { tried, screeningTries, archive: snapshot(join(dir, name), run.id), runId: run.id };
+    };
+    const long = await screen('screen-long.db', 1);
+    const short = await screen('screen-short.db', 1 / 8);
+    expect(long.screeningTries).toBeLessThan(64); // one batch holds them all
+    expect(long.screeningTries % 8).not.toBe(0); // so that a batch of 8 would have overrun
+    expect(long.tried).toEqual(Array.from({ length: long.screeningTries }, (_, t) => `${long.runId}:0:try${t}`));
+    expect(short.archive).toEqual(long.archive);
+  });
+
   it('a creature whose evaluation keeps failing is archived flagged with score 0, and the run goes on', async () => {
     const archive = Archive.open(join(dir, 'failing.db'));
     const params = presetParams('quick', { population: 6, elite: 1, generations: 1 });
