@@ -247,6 +247,15 @@ describe('evolution', () => {
       expect(r.stderr).toMatch(msg);
     }
     expect(snapshot(extended, 1)).toEqual(before); // a refused extension changes nothing
+    // a halted run asked for the generations it already aims at just resumes (the same command twice works twice)
+    const halted = join(dir, 'halted-1.db');
+    const h = Archive.open(halted);
+    h.createRun({ preset: 'quick', seed: 5, params: { ...params, generations: 1 } });
+    h.close();
+    const same = cli(['resume', '1', '--generations', '1', '--workers', '1', '--db', halted]);
+    expect(same.status, same.stderr).toBe(0);
+    expect(JSON.parse(same.stdout)).toMatchObject({ runId: 1, status: 'finished', generations: 2 });
+    expect(snapshot(halted, 1)).toEqual(before);
     const r = cli(['resume', '1', '--generations', '2', '--workers', '1', '--db', extended]);
     expect(r.status, r.stderr).toBe(0);
     expect(JSON.parse(r.stdout)).toMatchObject({ runId: 1, status: 'finished', generations: 3 });

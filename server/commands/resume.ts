@@ -11,7 +11,7 @@ export default command({
     '(--generations G: breed it, finished or not, until generation G; it then holds what evolve --generations G would have bred)',
   ],
   options: {
-    generations: { type: 'string', value: 'G', help: "generations bred after generation 0, more than the run's (default: the run's own)" },
+    generations: { type: 'string', value: 'G', help: "generations bred after generation 0: more than the run's, or a halted run's own (default: the run's own)" },
     workers: { type: 'string', value: 'W', help: 'threads of the local pool (default: one per core)' },
     db: { type: 'string', value: 'PATH', help: 'the archive (default data/upright.db)' },
     redis: { type: 'string', value: 'URL', help: 'evaluate on the workers of this Redis queue (docs/scale-out.md)' },
@@ -25,8 +25,9 @@ export default command({
       if (!run) throw new UsageError(`no run ${runId} in ${db}`);
       const missing = engineMissingFor(run.params.sim);
       if (missing) throw new UsageError(missing);
-      if (values.generations !== undefined) {
-        const g = intOption(values.generations, 'generations', undefined, 1, 100_000);
+      const g = values.generations === undefined ? undefined : intOption(values.generations, 'generations', undefined, 1, 100_000);
+      // a halted run asked for the generations it already aims at is resumed as it is: the same command twice does the same
+      if (g !== undefined && !(g === run.params.generations && run.status !== 'finished')) {
         try {
           archive.extendRun(runId, g);
         } catch (e) {
