@@ -71,8 +71,8 @@ describe('upright COMMAND --help', () => {
         expect(line, `${cmd}: ${line}`).toMatch(/^  --\S+( [^ ]+)?(  |$)/);
       }
     }
-    const engine = run(['help', 'stats']).out.split('\n').findIndex((l) => l.startsWith('  --engine '));
-    expect(run(['help', 'stats']).out.split('\n')[engine + 1]).toMatch(/^ {26}the physics engine/);
+    const stats = run(['help', 'stats']).out.split('\n');
+    expect(stats[stats.findIndex((l) => l.startsWith('  --engine ')) + 1]).toMatch(/^ {26}the physics engine/);
   });
 });
 

@@ -27,7 +27,7 @@ export default command({
       if (missing) throw new UsageError(missing);
       const g = values.generations === undefined ? undefined : intOption(values.generations, 'generations', undefined, 1, 100_000);
       // a halted run asked for the generations it already aims at is resumed as it is: the same command twice does the same
-      if (g !== undefined && !(g === run.params.generations && run.status !== 'finished')) {
+      if (g !== undefined && (g !== run.params.generations || run.status === 'finished')) {
         try {
           archive.extendRun(runId, g);
         } catch (e) {
