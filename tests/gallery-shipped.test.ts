@@ -23,8 +23,9 @@ describe('the shipped gallery', () => {
     expect(existsSync(FILE)).toBe(true);
     // a fresh clone's first start imports it all: 22 runs, 362 KB, took 3.2–3.4 s by `upright gallery --import`
     // (the process's start included) with an evolution run on both cores beside it (21 runs, 352 KB: 3.9–5.2 s); ≈ 15 KB a run;
-    // 24 runs, 394 KB: 4.0–5.0 s with a replay bench on one core beside it (paper-a in ODE added 27 KB: 101 generations)
-    expect(statSync(FILE).size).toBeLessThan(400_000);
+    // 24 runs, 394 KB: 4.0–5.0 s with a replay bench on one core beside it (paper-a in ODE added 27 KB: 101 generations);
+    // 25 runs, 403 KB: 3.6–4.9 s, quiet (change 23 in ODE added 8.6 KB), so the bound went from 400 KB to 450 KB
+    expect(statSync(FILE).size).toBeLessThan(450_000);
     const { gallery: g } = readGallery(FILE);
     expect(g.runs.length).toBeGreaterThanOrEqual(2);
     for (const r of g.runs) expect(r.creatures.some((c) => c.featured !== null)).toBe(true);
