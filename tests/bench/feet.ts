@@ -37,10 +37,9 @@ for (const { creature: c, params } of bests) {
       prev = alone;
       if (g.ground.length === 0) continue;
       grounded++;
-      if (others > 0) continue;
-      if (a && b) onBoth++;
-      else if (a) onA++;
-      else onB++;
+      if (alone === 'a') onA++;
+      else if (alone === 'b') onB++;
+      else if (others === 0) onBoth++;
     } while (sim.step());
     const exact = sim.result().fitness === c.fitness;
     const share = (k: number) => (grounded > 0 ? k / grounded : 0);
